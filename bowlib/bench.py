@@ -1,18 +1,30 @@
-"""Benchmarks: ``python -m bowlib.bench``.  Prints the best of several repeats of each case,
-then the lumped-model (:mod:`bowlib.bench_lumped`) and detailed-model
-(:mod:`bowlib.bench_detailed`) benchmarks and one diagnosis.
+"""Benchmarks, all in one place: ``python -m bowlib.bench [--only NAME ...] [--quick]``.
 
-The issues name the targets; the figures are reported in the issue notes, not asserted in tests
-(timings depend on the machine and its load)."""
+The issues name the targets; each figure is the best (minimum) of several repeats, printed with its
+goal.  The figures are reported in the issue notes, never asserted in tests (timings depend on the
+machine and its load).
+
+* ``statics`` — one converged KL force-draw curve (goal 30 ms);
+* ``lumped`` — one simple-model shot (5 ms), the simple model's matching (1 s), Hickman, Marlow;
+* ``detailed`` — one default KL shot of the detailed model and its error against a converged
+  reference; a 1 000-shot sweep (50 designs × 20 arrows) on all cores;
+* ``diagnosis`` — one diagnosis of a blind-trial recording (five arrows × three shots, let-down).
+"""
 
 from __future__ import annotations
 
+import argparse
 import time
+import timeit
+
+import numpy as np
 
 from . import units as u
-from .bow import preset
+from .bow import preset, with_thickness_scale
+from .models import detailed
 from .statics import DEFAULT_N, draw_curve
 
+# --- statics and the diagnosis --------------------------------------------------------------------
 
 def best_time(fn, repeats: int = 7, number: int = 5) -> float:
     """Best mean time of ``number`` calls over ``repeats`` repeats [s]."""
@@ -39,9 +51,9 @@ def bench_statics() -> dict:
 def bench_diagnose() -> dict:
     """One diagnosis of a blind-trial recording (five arrows x three shots, let-down; goal 60 s)."""
     from .bow import loads
+    from .check.trial import make_case
     from .diagnose import diagnose
     from .recording import from_dict
-    from .trial import make_case
     case = make_case(2, "hysteresis")
     bow, rec = loads(case["bow_file"]), from_dict(case["recording"])
     t0 = time.perf_counter()
@@ -52,18 +64,135 @@ def bench_diagnose() -> dict:
             "goal_seconds": 60.0, "result": f"verdict {d.verdict}"}
 
 
-BENCHMARKS = [bench_statics, bench_diagnose]
+# --- lumped models ---------------------------------------------------------------------------------
+
+def _best(fn, number: int, repeat: int) -> float:
+    return min(timeit.repeat(fn, number=number, repeat=repeat)) / number
 
 
-def main() -> int:
-    for bench in BENCHMARKS:
-        r = bench()
-        ok = "ok" if r["seconds"] <= r["goal_seconds"] else "OVER GOAL"
-        print(f"{r['case']}: {1e3 * r['seconds']:.1f} ms (goal {1e3 * r['goal_seconds']:.0f} ms, "
-              f"{ok}) -> {r['result']}")
-    from . import bench_detailed, bench_lumped
-    bench_lumped.main()
-    bench_detailed.main([])
+def bench_simple_shot(bow=None, repeat: int = 15, number: int = 10) -> float:
+    """Seconds for one simple-model shot of ``bow`` (default KL) with fitted parameters."""
+    from .models import simple
+    bow = preset("kl") if bow is None else bow
+    params = simple.match(bow)
+    return _best(lambda: simple.shoot(bow, params=params), number, repeat)
+
+
+def bench_match(bow=None, repeat: int = 5) -> float:
+    """Seconds for the simple model's matching (static matching + step-response fit), uncached."""
+    from .models import simple
+    bow = preset("kl") if bow is None else bow
+    return _best(lambda: simple._match.__wrapped__(bow, 6, None, simple.DEFAULT_SAMPLES,
+                                                   simple._GRID), 1, repeat)
+
+
+def bench_hickman_shot(bow=None, repeat: int = 15, number: int = 10) -> float:
+    """Seconds for one Hickman shot with given parameters."""
+    from .models import hickman
+    bow = preset("kl") if bow is None else bow
+    params = hickman.parameters(bow)
+    return _best(lambda: hickman.shoot(bow, params=params), number, repeat)
+
+
+def bench_marlow_shot(bow=None, EA: float = 4.4482216152605e4, repeat: int = 7,
+                      number: int = 10) -> float:
+    """Seconds for one Marlow shot (default string stiffness 10 000 lbf)."""
+    from .models import marlow
+    bow = preset("kl") if bow is None else bow
+    params = marlow.parameters(bow)
+    return _best(lambda: marlow.shoot(bow, EA=EA, params=params), number, repeat)
+
+
+# --- the detailed model ----------------------------------------------------------------------------
+
+def reference_speed(bow=None, n: int = 32) -> float:
+    """Converged arrow speed [m/s]: Richardson extrapolation (error O(n⁻²)) of RK4 shots with
+    ``n`` and ``2n`` bars."""
+    bow = preset("kl") if bow is None else bow
+    v1 = detailed.shoot(bow, n=n, method="rk4", cfl=1.0).arrow_speed
+    v2 = detailed.shoot(bow, n=2 * n, method="rk4", cfl=1.0).arrow_speed
+    return v2 + (v2 - v1) / 3.0
+
+
+def time_one_shot(repeats: int = 7) -> tuple[float, float]:
+    """(minimum wall time [s], arrow speed [m/s]) of one default KL shot."""
+    bow = preset("kl")
+    detailed.shoot(bow)                                  # warm up imports and caches
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        shot = detailed.shoot(bow)
+        times.append(time.perf_counter() - t0)
+    return min(times), shot.arrow_speed
+
+
+def sweep_designs() -> tuple[list, np.ndarray]:
+    """50 KL variants (thickness × length) and 20 arrows from 250 to 650 gr."""
+    bow = preset("kl")
+    designs = [with_thickness_scale(bow, f).replace(length=L * u.IN)
+               for f in np.linspace(0.9, 1.1, 10) for L in (66.0, 69.0, 72.0, 75.0, 78.0)]
+    return designs, np.linspace(250.0, 650.0, 20) * u.GR
+
+
+def time_sweep() -> tuple[float, int, int]:
+    """(wall time [s], shots, failed shots) of the 1 000-shot sweep on all cores."""
+    from .sweep import sweep
+    designs, arrows = sweep_designs()
+    t0 = time.perf_counter()
+    result = sweep(designs, arrows)
+    return time.perf_counter() - t0, len(designs) * len(arrows), len(result.errors)
+
+
+# --- the harness ------------------------------------------------------------------------------------
+
+def _print(r: dict) -> None:
+    ok = "ok" if r["seconds"] <= r["goal_seconds"] else "OVER GOAL"
+    print(f"{r['case']}: {1e3 * r['seconds']:.1f} ms (goal {1e3 * r['goal_seconds']:.0f} ms, "
+          f"{ok}) -> {r['result']}")
+
+
+def run_statics(quick: bool) -> None:
+    _print(bench_statics())
+
+
+def run_lumped(quick: bool) -> None:
+    print("lumped models (KL bow, minimum of repeats)")
+    print(f"  simple model, one shot      {1e3 * bench_simple_shot():7.2f} ms   (goal <= 5 ms)")
+    print(f"  simple model, matching      {1e3 * bench_match():7.1f} ms   (goal <= 1000 ms)")
+    print(f"  Hickman, one shot           {1e3 * bench_hickman_shot():7.2f} ms")
+    print(f"  Marlow (EA 10000 lbf), shot {1e3 * bench_marlow_shot():7.2f} ms")
+
+
+def run_detailed(quick: bool) -> None:
+    t, v = time_one_shot()
+    print(f"detailed model, one KL shot (n = {detailed.DEFAULT_N}, {detailed.DEFAULT_METHOD}): "
+          f"{1e3 * t:.1f} ms, arrow speed {v / u.FPS:.3f} ft/s")
+    if not quick:
+        ref = reference_speed()
+        print(f"  reference (RK4, n = 32 and 64, Richardson): {ref / u.FPS:.3f} ft/s; "
+              f"error {100 * (v - ref) / ref:+.3f} %")
+    ts, shots, failed = time_sweep()
+    print(f"  sweep: {shots} shots ({failed} failed) in {ts:.2f} s "
+          f"({1e3 * ts / shots:.2f} ms per shot)")
+
+
+def run_diagnosis(quick: bool) -> None:
+    _print(bench_diagnose())
+
+
+BENCHMARKS = {"statics": run_statics, "lumped": run_lumped, "detailed": run_detailed,
+              "diagnosis": run_diagnosis}
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m bowlib.bench", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--only", nargs="+", choices=sorted(BENCHMARKS), default=None,
+                   help="run only these benchmarks")
+    p.add_argument("--quick", action="store_true", help="skip the converged references")
+    args = p.parse_args(argv)
+    for name in args.only or BENCHMARKS:
+        BENCHMARKS[name](args.quick)
     return 0
 
 

@@ -16,7 +16,8 @@ from bowlib import units as u
 from bowlib.bow import BowFileError
 from bowlib.cli import main
 from bowlib.models import detailed as d
-from bowlib.models import detailed_study as study
+from bowlib.check import mass_spring
+from bowlib.paper import detailed_model as study
 from bowlib.shot import ENERGY_KEYS
 from bowlib.statics import draw_curve, letdown_curve
 from bowlib.sweep import sweep
@@ -382,13 +383,13 @@ def test_chapter_convergence():
 
 def test_chapter_independent_mass_spring():
     free = KL.replace(string=dict(mass=0.0))
-    ms_free = study.mass_spring_shot(free, n=16, string_segments=1)
+    ms_free = mass_spring.mass_spring_shot(free, n=16, string_segments=1)
     v_free = d.shoot(free, n=16).arrow_speed
     assert round(ms_free.arrow_speed / u.FPS, 2) == 184.18
     assert round(v_free / u.FPS, 2) == 184.25
     assert round(100 * (ms_free.arrow_speed / v_free - 1), 2) == -0.04
     assert abs(ms_free.energy_error) < 1e-5
-    ms_12 = study.mass_spring_shot(KL, n=16, string_segments=12)
+    ms_12 = mass_spring.mass_spring_shot(KL, n=16, string_segments=12)
     assert round(ms_12.arrow_speed / u.FPS, 2) == 179.60
     assert round(100 * (ms_12.arrow_speed / d.shoot(KL).arrow_speed - 1), 2) == 0.60
 

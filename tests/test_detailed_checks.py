@@ -9,7 +9,8 @@ import pytest
 import bowlib
 from bowlib import units as u
 from bowlib.models import detailed as d
-from bowlib.models import detailed_study as study
+from bowlib.check import mass_spring
+from bowlib.paper import detailed_model as study
 
 KL = bowlib.preset("kl")
 
@@ -34,9 +35,9 @@ def dc():
 def test_mass_spring_batch_equals_single():
     free = KL.replace(string=dict(mass=0.0))
     masses = [300 * u.GR, 500 * u.GR]
-    batch = study.mass_spring_many([free, free], masses, string_segments=1)
+    batch = mass_spring.mass_spring_many([free, free], masses, string_segments=1)
     for m, r in zip(masses, batch):
-        one = study.mass_spring_shot(free, string_segments=1, arrow_mass=m)
+        one = mass_spring.mass_spring_shot(free, string_segments=1, arrow_mass=m)
         assert r.arrow_speed == pytest.approx(one.arrow_speed, rel=1e-12)
         assert abs(r.energy_error) < 1e-6
         assert set(r.energy) == {"arrow", "string_kinetic", "limb_kinetic", "potential",
@@ -50,7 +51,7 @@ def test_mass_spring_batch_equals_single():
 def test_mass_spring_energy_partition_near_detailed():
     """Massless string: where the energy is at exit agrees with the detailed model."""
     free = KL.replace(string=dict(mass=0.0))
-    r = study.mass_spring_shot(free, string_segments=1)
+    r = mass_spring.mass_spring_shot(free, string_segments=1)
     s = d.shoot(free)
     for key in ("arrow", "limb_kinetic", "potential"):
         assert r.energy[key] / s.stored_energy == pytest.approx(
@@ -58,18 +59,18 @@ def test_mass_spring_energy_partition_near_detailed():
 
 
 def test_limb_frequencies_first_is_first_mode():
-    w = study.limb_frequencies(KL)
+    w = mass_spring.limb_frequencies(KL)
     assert w[0] == pytest.approx(d.first_mode(KL), rel=1e-10)
     assert np.all(np.diff(w) > 0)
 
 
 def test_mass_spring_bad_input():
     with pytest.raises(ValueError, match="damping"):
-        study.mass_spring_shot(KL.replace(material=dict(damping=0.05)), damping="coulomb")
+        mass_spring.mass_spring_shot(KL.replace(material=dict(damping=0.05)), damping="coulomb")
     with pytest.raises(ValueError, match="hysteresis"):
-        study.mass_spring_shot(KL.replace(material=dict(hysteresis=0.05)))
+        mass_spring.mass_spring_shot(KL.replace(material=dict(hysteresis=0.05)))
     with pytest.raises(ValueError):
-        study.mass_spring_many([KL, KL], [1.0])
+        mass_spring.mass_spring_many([KL, KL], [1.0])
 
 
 # --- 2a: a heavier string ----------------------------------------------------------------------
@@ -148,7 +149,7 @@ def test_damping_gain_is_converged_and_independent(dc):
     assert gain > 0
     assert dc.limbs[0, 0] - dc.limbs[1, 0] > dc.dissipated[0]
     # Kelvin–Voigt: zeta proportional to the frequency
-    w = study.limb_frequencies(KL)
+    w = mass_spring.limb_frequencies(KL)
     assert np.allclose(dc.mode_zeta, 0.05 * w[:4] / w[0])
 
 

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 import bowlib
-from bowlib import trial, units as u
+from bowlib import units as u
+from bowlib.check import trial
 from bowlib.diagnose import DEFAULT_EFFECTS, diagnose
 from bowlib.recording import RecordingError, from_dict
 from bowlib.statics import draw_curve

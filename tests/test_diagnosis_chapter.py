@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 import bowlib
-from bowlib import trial, units as u
+from bowlib import units as u
+from bowlib.check import trial
 from bowlib.bow import loads as bow_loads
 from bowlib.diagnose import diagnose
 from bowlib.recording import from_dict

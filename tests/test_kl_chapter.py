@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 import bowlib
-from bowlib import limb, paper, units as u
+from bowlib import limb, units as u
+from bowlib.paper import kl_bow
 from bowlib.statics import draw_curve
 
 KL = bowlib.preset("kl")
@@ -35,13 +36,13 @@ def test_statics_numbers():
 
 
 def test_kooi_residual_explained_by_a_quarter_inch_of_draw():
-    off = paper.kooi_draw_offset(KL)
+    off = kl_bow.kooi_draw_offset(KL)
     assert round(off["offset_in"], 3) == 0.253
     assert abs(off["energy_difference_pct"]) < 0.05
     assert round(off["modulus_energy_difference_pct"], 2) == 0.90
 
 
 def test_convergence_table():
-    rows = paper.statics_convergence(KL, ns=(12, 24, 48))
+    rows = kl_bow.statics_convergence(KL, ns=(12, 24, 48))
     assert [round(r["order_weight"], 1) for r in rows[1:]] == [2.0, 2.0]
     assert rows[2]["rel_error_weight"] < 2e-4

@@ -123,9 +123,9 @@ def test_cli_sweep_and_gpp():
 
 
 def test_benchmark_functions_run(bow):
-    from bowlib import bench_lumped
-    assert bench_lumped.bench_simple_shot(bow, repeat=1, number=1) > 0
-    assert bench_lumped.bench_match(bow, repeat=1) > 0
+    from bowlib import bench
+    assert bench.bench_simple_shot(bow, repeat=1, number=1) > 0
+    assert bench.bench_match(bow, repeat=1) > 0
 
 
 @pytest.mark.parametrize("name", ["lever, inextensible", "lever, elastic, linear string",

@@ -6,7 +6,7 @@ import pytest
 
 import bowlib
 from bowlib import units as u
-from bowlib.models import detailed_study as study
+from bowlib.paper import detailed_model as study
 from bowlib.statics import draw_curve
 
 KL = bowlib.preset("kl")

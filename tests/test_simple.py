@@ -376,8 +376,8 @@ def test_cli_bad_arrow():
 def test_arrow_thrown_off_before_brace_is_refused():
     # the KL bow with 1.5 in wide tips: the matched mass is so heavy and far out that the arrow
     # leaves the string just after release; the simple model refuses that shot
-    from bowlib.models import detailed_study
-    bow = detailed_study.side_by_side_bows()["wide tips (1.5 in)"]
+    from bowlib.paper import detailed_model
+    bow = detailed_model.side_by_side_bows()["wide tips (1.5 in)"]
     with pytest.raises(ModelError, match=r"\[arrow\] mass_gr: in the simple model the arrow"):
         simple.shoot(bow, 400 * u.GR)
     kept = simple.shoot(bow, 400 * u.GR, early_exit="keep")

@@ -1,4 +1,4 @@
-"""bowlib.studies: the friction fits and the design studies, and every number the chapters
+"""bowlib.paper.experiment and bowlib.paper.design_studies: the friction fits and the design studies, and every number the chapters
 "Comparison with experiment" and "Design studies" print (rounded as they print them)."""
 
 import json
@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 import bowlib
-from bowlib import studies as st
+from bowlib.paper import design_studies, experiment
 from bowlib import units as u
 from bowlib.models import simple
 from bowlib.bow import with_thickness_scale
-from bowlib.designs import riser_thickness
+from bowlib.paper.designs import riser_thickness
 
 KL = bowlib.preset("kl")
 
@@ -25,7 +25,7 @@ def rounded(rows, key, k):
 
 @pytest.fixture(scope="module")
 def exp():
-    return st.experiment()
+    return experiment.experiment()
 
 
 def test_lossless_10gpp(exp):
@@ -39,7 +39,7 @@ def test_lossless_10gpp(exp):
     assert round(sim.arrow_speed / u.FPS, 1) == 182.6
     assert round(det.efficiency, 3) == 0.780
     assert round(sim.efficiency, 3) == 0.765
-    paper = st.PAPER_EXPERIMENT["lossless_10gpp_fps"]
+    paper = experiment.PAPER_EXPERIMENT["lossless_10gpp_fps"]
     pct = [round(100 * (v / paper - 1), 2) for v in
            (det.arrow_speed / u.FPS, exp.detailed_converged_fps, sim.arrow_speed / u.FPS)]
     assert pct == [-0.07, 0.12, -0.52]
@@ -63,7 +63,7 @@ def test_friction_fits(exp, key, H, lostH, zeta, lostZ, eff, est):
     assert round(fz.dissipated, 3) == lostZ
     assert round(fh.efficiency, 3) == eff
     assert round(fz.efficiency, 3) == eff
-    assert round(st.energy_deficit(exp.detailed.arrow_speed, fh.target), 3) == est
+    assert round(experiment.energy_deficit(exp.detailed.arrow_speed, fh.target), 3) == est
     # friction does not change the statics, so neither the stored energy nor the arrow
     assert fh.shot.stored_energy == pytest.approx(exp.detailed.stored_energy, rel=1e-9)
     assert fz.shot.stored_energy == pytest.approx(exp.detailed.stored_energy, rel=1e-9)
@@ -95,14 +95,14 @@ def test_kl_strain(exp):
     assert round(100 * s.maximum, 2) == 0.95
     assert round(s.s_max, 2) == 0.67
     assert round(100 * s.at_riser, 2) == 0.77
-    assert round(s.where(st.PAPER_EXPERIMENT["kl_strain"]), 2) == 0.19
+    assert round(s.where(experiment.PAPER_EXPERIMENT["kl_strain"]), 2) == 0.19
     assert math.isnan(s.where(0.02))
     assert s.maximum == pytest.approx(bowlib.draw_curve(KL).full_draw_strain, rel=1e-3)
 
 
 def test_fit_unreachable_is_not_negative():
     """A target faster than the lossless model: no friction, never a negative one."""
-    fit = st.fit_friction(KL, 200 * u.FPS)
+    fit = experiment.fit_friction(KL, 200 * u.FPS)
     assert not fit.reachable and math.isnan(fit.value) and fit.shot is None
     assert fit.shortfall < 0
     assert math.isnan(fit.efficiency) and math.isnan(fit.dissipated)
@@ -110,8 +110,8 @@ def test_fit_unreachable_is_not_negative():
 
 def test_fit_ignores_the_bows_own_friction():
     lossy = KL.replace(material=dict(hysteresis=0.1, damping=0.05))
-    a = st.fit_friction(lossy, 170 * u.FPS)
-    b = st.fit_friction(KL, 170 * u.FPS)
+    a = experiment.fit_friction(lossy, 170 * u.FPS)
+    b = experiment.fit_friction(KL, 170 * u.FPS)
     assert a.value == pytest.approx(b.value, rel=1e-9)
 
 
@@ -123,21 +123,21 @@ def test_fit_ignores_the_bows_own_friction():
 ])
 def test_fit_bad_input(args, match):
     with pytest.raises(ValueError, match=match):
-        st.fit_friction(*args)
+        experiment.fit_friction(*args)
 
 
 def test_with_friction_validates():
     with pytest.raises(ValueError, match=r"\[material\] hysteresis"):
-        st.with_friction(KL, "hysteresis", 1.5)
+        experiment.with_friction(KL, "hysteresis", 1.5)
     with pytest.raises(ValueError, match="kind"):
-        st.with_friction(KL, "viscous", 0.1)
+        experiment.with_friction(KL, "viscous", 0.1)
 
 
 # --- (a) lengths -----------------------------------------------------------------------------
 
 @pytest.fixture(scope="module")
 def lengths():
-    return st.study_lengths()
+    return design_studies.study_lengths()
 
 
 def test_lengths_table(lengths):
@@ -174,7 +174,7 @@ def test_simple_thickness_is_exact(lengths):
     """The simple model's stiffness is proportional to t³: the predicted thickness draws 40 lb
     in the simple model."""
     r = lengths[0]
-    bow = st._length_bow(st.PAPER_LENGTHS[0])
+    bow = design_studies._length_bow(design_studies.PAPER_LENGTHS[0])
     b40 = with_thickness_scale(bow, r["thickness_simple_in"] * u.IN / riser_thickness(bow))
     w = simple.static_curve(b40, simple.parameters(b40), points=3).draw_weight
     assert w / u.LBF == pytest.approx(40.0, rel=1e-6)
@@ -182,7 +182,7 @@ def test_simple_thickness_is_exact(lengths):
 
 
 def test_lengths_energy_check():
-    c = st.lengths_energy_check()
+    c = design_studies.lengths_energy_check()
     assert round(c["brace_in"], 2) == 7.78
     assert round(c["speed_simple_fps"], 1) == 175.0
     assert round(c["speed_detailed_fps"], 1) == 170.1
@@ -194,7 +194,7 @@ def test_lengths_energy_check():
 
 @pytest.fixture(scope="module")
 def hickory():
-    return st.hickory_reproduction()
+    return design_studies.hickory_reproduction()
 
 
 @pytest.mark.parametrize("variant, table", [
@@ -226,12 +226,12 @@ def hickory():
 ])
 def test_widths_tables(hickory, variant, table):
     if variant == "usda":
-        rows = st.study_widths()
+        rows = design_studies.study_widths()
         assert rows[0]["length_in"] == 72.0 and rows[0]["E_psi"] == pytest.approx(2.16e6)
     elif variant == "length":
-        rows = st.study_widths(length_in=hickory["length_in"])
+        rows = design_studies.study_widths(length_in=hickory["length_in"])
     else:
-        rows = st.study_widths(wood=hickory["wood_E"])
+        rows = design_studies.study_widths(wood=hickory["wood_E"])
     for key, (k, want) in table.items():
         assert rounded(rows, key, k) == want, key
     assert [r["paper_relative_strain"] for r in rows] == [1.0, 0.909, 0.827]
@@ -252,7 +252,7 @@ def test_hickory_reproduction(hickory):
 # --- (c) tips --------------------------------------------------------------------------------
 
 def test_tips_table():
-    C = st.study_tips()
+    C = design_studies.study_tips()
     assert [(r["tip_width_in"], r["tiller"]) for r in C] == [
         (0.25, "circular-arc"), (0.25, "constant"), (0.5, "circular-arc"), (0.5, "constant"),
         (0.75, "circular-arc"), (0.75, "constant")]
@@ -272,7 +272,7 @@ def test_tips_table():
 
 
 def test_tip_floor():
-    rows = st.tip_floor_sensitivity()
+    rows = design_studies.tip_floor_sensitivity()
     assert [(r["tip_width_in"], r["fraction"], round(r["tip_thickness_in"], 3),
              round(r["speed_detailed_fps"], 2)) for r in rows] == [
         (0.25, 0.1, 0.063, 181.87), (0.25, 0.25, 0.158, 181.87), (0.25, 0.4, 0.253, 181.86),
@@ -282,7 +282,7 @@ def test_tip_floor():
 # --- (d) modern materials -----------------------------------------------------------------------
 
 def test_composites_sourced():
-    g, c = st.COMPOSITES["glass/epoxy"], st.COMPOSITES["carbon/epoxy"]
+    g, c = design_studies.COMPOSITES["glass/epoxy"], design_studies.COMPOSITES["carbon/epoxy"]
     assert (round(g.E / 1e9, 1), round(g.E / u.PSI / 1e6, 2), round(g.density),
             round(g.density / u.LB_FT3)) == (38.6, 5.60, 1858, 116)
     assert (round(c.E / 1e9, 1), round(c.E / u.PSI / 1e6, 2), round(c.density),
@@ -291,8 +291,8 @@ def test_composites_sourced():
 
 
 def test_modern_table():
-    D = st.study_modern()
-    assert [r["variant"] for r in D] == [v for v, _ in st.MODERN_VARIANTS] * 2
+    D = design_studies.study_modern()
+    assert [r["variant"] for r in D] == [v for v, _ in design_studies.MODERN_VARIANTS] * 2
     assert round(D[0]["wood_hysteresis"], 3) == 0.201
     assert rounded(D, "strain", 4) == [0.0085, 0.0083, 0.0087, 0.0080, 0.0088, 0.0069, 0.0085,
                                        0.0052, 0.0051, 0.0053, 0.0048, 0.0054, 0.0042, 0.0052]
@@ -321,16 +321,16 @@ def test_modern_table():
     assert round(D[5]["efficiency_lossless"], 2) == 0.64
     # each bow draws its weight and has the reflex asked for
     for r in D[:3]:
-        b = st.modern_design("glass/epoxy", 50.5, 457, reflex_in=r["reflex_in"])
+        b = design_studies.modern_design("glass/epoxy", 50.5, 457, reflex_in=r["reflex_in"])
         assert bowlib.draw_curve(b).draw_weight / u.LBF == pytest.approx(50.5, rel=1e-6)
         assert -b.limb.set / u.IN == pytest.approx(r["reflex_in"])
 
 
 def test_modern_design_bad_input():
     with pytest.raises(ValueError, match="material"):
-        st.modern_design("steel", 50, 450)
+        design_studies.modern_design("steel", 50, 450)
     with pytest.raises(ValueError, match="reflex_inches"):
-        st.modern_design("glass/epoxy", 50, 450, reflex_inches=1.0)
+        design_studies.modern_design("glass/epoxy", 50, 450, reflex_inches=1.0)
 
 
 # --- cached checks ------------------------------------------------------------------------------
@@ -351,10 +351,10 @@ CACHED = {
 
 
 def test_cached_checks_as_printed():
-    data = st.load_design_checks()
-    assert data["command"] == st.DESIGN_CHECKS_COMMAND == "python -m bowlib.studies"
+    data = design_studies.load_design_checks()
+    assert data["command"] == design_studies.DESIGN_CHECKS_COMMAND == design_studies.DESIGN_CHECKS_COMMAND
     assert data["ns"] == [16, 32, 64]
-    assert data["windows"] == list(st.WINDOWS)
+    assert data["windows"] == list(design_studies.WINDOWS)
     w = data["windows"].index(0.5)
     got = {}
     for r in data["designs"]:
@@ -369,30 +369,30 @@ def test_cached_checks_as_printed():
 def test_cached_checks_are_current():
     """A small version: the first design recomputed (all bars, mass-spring, two windows) agrees
     with the cache, and the cache's 16-bar speeds are the studies'."""
-    data = st.load_design_checks()
-    name, make, paper = st.CHECK_DESIGNS[0]
-    small = st.design_checks(designs=[st.CHECK_DESIGNS[0]], windows=(0.25, 0.5))
+    data = design_studies.load_design_checks()
+    name, make, paper = design_studies.CHECK_DESIGNS[0]
+    small = design_studies.design_checks(designs=[design_studies.CHECK_DESIGNS[0]], windows=(0.25, 0.5))
     row, cached = small["designs"][0], data["designs"][0]
     assert row["name"] == cached["name"] == name
     assert row["speed_n_fps"] == pytest.approx(cached["speed_n_fps"], rel=1e-9)
     assert row["mass_spring_fps"] == pytest.approx(cached["mass_spring_fps"], rel=1e-9)
     assert row["simple_window_fps"] == pytest.approx(
         [cached["simple_window_fps"][0], cached["simple_window_fps"][2]], rel=1e-9)
-    tips = st.study_tips()
+    tips = design_studies.study_tips()
     assert cached["speed_n_fps"][0] == pytest.approx(tips[2]["speed_detailed_fps"], rel=1e-9)
     assert data["designs"][2]["speed_n_fps"][0] == pytest.approx(tips[5]["speed_detailed_fps"],
                                                                  rel=1e-9)
 
 
 def test_checks_command_writes_file(tmp_path, monkeypatch):
-    monkeypatch.setattr(st, "design_checks", lambda: {"command": st.DESIGN_CHECKS_COMMAND,
+    monkeypatch.setattr(design_studies, "design_checks", lambda: {"command": design_studies.DESIGN_CHECKS_COMMAND,
                                                       "designs": []})
     out = tmp_path / "sub" / "checks.json"
-    assert st.main([str(out)]) == 0
-    assert json.loads(out.read_text())["command"] == "python -m bowlib.studies"
-    assert st.load_design_checks(out)["designs"] == []
+    assert design_studies.main(["--out", str(out)]) == 0
+    assert json.loads(out.read_text())["command"] == design_studies.DESIGN_CHECKS_COMMAND
+    assert design_studies.load_design_checks(out)["designs"] == []
 
 
 def test_missing_cache_names_the_command(tmp_path):
-    with pytest.raises(FileNotFoundError, match="python -m bowlib.studies"):
-        st.load_design_checks(tmp_path / "none.json")
+    with pytest.raises(FileNotFoundError, match="python -m bowlib.paper.design_studies"):
+        design_studies.load_design_checks(tmp_path / "none.json")

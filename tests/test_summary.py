@@ -2,12 +2,12 @@
 
 import pytest
 
-from bowlib import paper
+from bowlib.paper.summary import summary
 
 
 @pytest.fixture(scope="module")
 def rows():
-    return paper.summary()
+    return summary()
 
 
 def test_summary_table(rows):

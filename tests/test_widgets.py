@@ -7,7 +7,7 @@ import pytest
 from bowlib import units as u
 from bowlib.models import detailed
 from bowlib.statics import draw_curve
-from bowlib.widgets import ExplorerState, explorer, explorer_bow, explorer_figure
+from bowlib.paper.explorer import ExplorerState, explorer, explorer_bow, explorer_figure
 
 
 def test_first_state_numbers():
@@ -47,7 +47,7 @@ def test_figure_shows_a_bad_design_in_words():
 
 
 def test_widget_redraws_on_a_slider_change(monkeypatch):
-    import bowlib.widgets as w
+    import bowlib.paper.explorer as w
     seen = []
     monkeypatch.setattr(w, "explorer_figure", lambda state, fig=None, model="detailed":
                         seen.append(state))

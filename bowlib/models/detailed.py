@@ -64,11 +64,11 @@ a batch of 64 on one core).
 Defaults: ``n = 16`` bars per limb (KL arrow speed −0.15 % from n → ∞, O(n⁻²)).  The model is
 checked in the chapter and the tests against its own statics (identical by construction), energy
 conservation, RK4, the Euler–Bernoulli cantilever frequency, the massless-limb limit and an
-independent Cartesian mass–spring solver (:func:`bowlib.models.detailed_study.mass_spring_shot`;
+independent Cartesian mass–spring solver (:func:`bowlib.check.mass_spring.mass_spring_shot`;
 0.04 % with a massless string, the same speed change by Kelvin–Voigt damping to 0.02 points; a
 freely flexing string of point masses scatters by a few per cent about the straight string
 assumed here, as its transverse waves meet the arrow's exit at different phases:
-:func:`bowlib.models.detailed_study.string_mass_flexible`).
+:func:`bowlib.paper.detailed_model.string_mass_flexible`).
 """
 
 from __future__ import annotations

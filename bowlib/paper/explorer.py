@@ -11,10 +11,10 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-from . import units as u
-from .bow import Arrow, Bow, Limb, String, validate
+from .. import units as u
+from ..bow import Arrow, Bow, Limb, String, validate
+from ..statics import draw_curve
 from .designs import TIP_THICKNESS_FRACTION, WOODS, trapezoid
-from .statics import draw_curve
 
 __all__ = ["ExplorerState", "explorer_bow", "explorer_figure", "explorer"]
 
@@ -70,8 +70,8 @@ def explorer_figure(state: ExplorerState, fig=None, model: str = "detailed"):
     """Force-draw curve, limb shapes and the arrow speed of ``state``; returns the figure."""
     import matplotlib.pyplot as plt
 
-    from . import models
-    from .plots import plot_draw_curve, plot_shapes
+    from .. import models
+    from ..plots import plot_draw_curve, plot_shapes
 
     if fig is None:
         fig = plt.figure(figsize=(10, 4.2))

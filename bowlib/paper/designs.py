@@ -10,9 +10,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from . import units as u
-from .bow import Arrow, Bow, Limb, Material, String, validate
-from .statics import scale_to_draw_weight
+from .. import units as u
+from ..bow import Arrow, Bow, Limb, Material, String, validate
+from ..statics import scale_to_draw_weight
 
 __all__ = ["WOODS", "Wood", "trapezoid"]
 

@@ -1,0 +1,15 @@
+"""The reproduction of the paper "Bow and Arrow Efficiency" and the book's other chapters.
+
+One module per chapter or topic; each function returns plain numbers that the chapter prints and
+``tests/`` asserts, with the paper's own values beside ours, labelled as the paper's:
+
+* :mod:`~bowlib.paper.designs` — the paper's bows (trapezoidal limbs, circular-arc tiller) and woods;
+* :mod:`~bowlib.paper.kl_bow` — "The KL bow": statics beside Kooi's numbers;
+* :mod:`~bowlib.paper.detailed_model` — "The detailed model": the Kooi row, convergence, checks;
+* :mod:`~bowlib.paper.experiment` — "Comparison with experiment": friction fitted to 164/150 ft/s;
+* :mod:`~bowlib.paper.design_studies` — "Design studies" (a)–(d);
+* :mod:`~bowlib.paper.summary` — the landing page's table of every paper number;
+* :mod:`~bowlib.paper.explorer` — the explorer's widgets.
+
+The model itself is :mod:`bowlib`; the independent check solvers are in :mod:`bowlib.check`.
+"""
