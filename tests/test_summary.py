@@ -1,8 +1,14 @@
-"""The landing page's summary table (every number of the paper beside bowlib's)."""
+"""The landing page's summary table (every published number beside bowlib's)."""
 
+import json
+from pathlib import Path
+
+import nbformat
 import pytest
 
-from bowlib.paper.summary import summary
+from bowlib.paper.summary import SOURCES, summary, summary_counts, summary_table
+
+BOOK = Path(__file__).resolve().parents[1] / "book"
 
 
 @pytest.fixture(scope="module")
@@ -13,14 +19,32 @@ def rows():
 def test_summary_table(rows):
     assert len(rows) == 63
     for r in rows:
-        assert set(r) == {"section", "quantity", "paper", "bowlib", "unit", "difference_pct",
-                          "how", "chapter"}
+        assert set(r) == {"section", "quantity", "published", "source", "bowlib", "unit",
+                          "difference_pct", "how", "chapter"}
+        assert r["source"] in SOURCES
         assert r["bowlib"] == r["bowlib"]           # no NaN
-        if isinstance(r["paper"], float) and r["paper"]:
-            assert r["difference_pct"] == pytest.approx(100 * (r["bowlib"] / r["paper"] - 1))
-    within = [r for r in rows if r["difference_pct"] is not None]
-    assert len(within) == 59
-    assert sum(abs(r["difference_pct"]) <= 2 for r in within) == 32
+        if isinstance(r["published"], float) and r["published"]:
+            assert r["difference_pct"] == pytest.approx(100 * (r["bowlib"] / r["published"] - 1))
+    counts = summary_counts(rows)
+    assert counts["comparable"] == 59
+    assert counts["within"] == 32
+    assert counts["further"] == 27
+    assert counts["by_source"]["Marlow 1981"] == {"rows": 4, "comparable": 4, "within": 1}
+    assert counts["by_source"]["Kooi 1983"] == {"rows": 4, "comparable": 4, "within": 1}
+    assert sum(c["rows"] for c in counts["by_source"].values()) == 63
+
+
+def test_sources_are_labelled(rows):
+    """Marlow's example is Marlow's and Kooi's KL numbers are Kooi's, not the paper's."""
+    by_source = {r["quantity"]: r["source"] for r in rows}
+    for q in ("Marlow: efficiency, inextensible string",
+              "Marlow: limb kinetic energy at exit (78 % case)",
+              "Marlow: string kinetic energy at exit (78 % case)",
+              "Marlow: potential energy at exit (78 % case)"):
+        assert by_source[q] == "Marlow 1981"
+    for q in ("Kooi: draw weight at 28 in", "Kooi: efficiency"):
+        assert by_source[q] == "Kooi 1983"
+    assert by_source["Simple: arrow speed (385 gr)"] == "Baugh 2011"
 
 
 def test_key_rows(rows):
@@ -31,3 +55,39 @@ def test_key_rows(rows):
     assert by[("hysteresis H for 164 ft/s (expert)", "detailed model, fitted")]["bowlib"] == \
         pytest.approx(0.201, abs=0.001)
     assert by[("mass of both limbs", "sections")]["bowlib"] == pytest.approx(0.3612, abs=1e-4)
+
+
+def test_table_as_data(rows):
+    sections = list(dict.fromkeys(r["section"] for r in rows))
+    assert len(sections) == 8
+    tables = [summary_table(rows, s) for s in sections]
+    assert sum(len(t) for t in tables) == 63
+    kooi = summary_table(rows, "Comparison with Kooi")
+    assert list(kooi.columns) == ["quantity", "unit", "published", "published by", "bowlib",
+                                  "difference [%]", "bowlib's model"]
+    first = kooi.iloc[0]
+    assert (first["published"], first["published by"], first["bowlib"], first["difference [%]"]) \
+        == (35.08, "Kooi 1983", 35.5, 1.2)
+    assert kooi.iloc[2]["published"] == 172.65          # published numbers are not rounded
+    marlow = summary_table(rows, "Previous work")
+    assert list(marlow["published by"]) == ["Baugh 2011"] + 4 * ["Marlow 1981"]
+    assert list(marlow["published"][1:]) == [0.92, 0.11, 0.09, 0.02]
+    intro = summary_table(rows, "Introduction")
+    assert list(intro["published"]) == [0.36, 16.0, "> 0.60", "> 160"]
+    assert list(intro["difference [%]"][2:]) == ["—", "—"]
+    assert "-0.0" not in kooi.to_string()
+    with pytest.raises(ValueError, match="section"):
+        summary_table(rows, "no such section")
+
+
+def test_landing_page_names_the_cached_files_and_their_commands():
+    """The landing page says which results are read from book/data/ and gives, for each, the
+    command that rebuilt it (the one stored in the file) with --out to that file."""
+    nb = nbformat.read(BOOK / "index.ipynb", as_version=4)
+    text = "\n".join(c.source for c in nb.cells if c.cell_type == "markdown")
+    design = json.loads((BOOK / "data" / "design_checks.json").read_text())
+    assert design["command"] in text
+    for name in ("blind_trial.json", "blind_trial_flexible.json"):
+        cmd = json.loads((BOOK / "data" / name).read_text())["config"]["command"]
+        assert f"{cmd} --out book/data/{name}" in text
+    assert "shared/" not in text

@@ -1,29 +1,42 @@
-"""The landing page: every number of the paper beside bowlib's, computed live."""
+"""The landing page: every published number the paper uses beside bowlib's, computed live.
+
+Each row names whose number it is (``source``): the paper's own (Baugh 2011), or a number the
+paper quotes from Kooi (1983) or that comes from Marlow (1981).
+"""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+import pandas as pd
 
 from .. import units as u
 from .kl_bow import KOOI
 
-__all__ = ["summary"]
+__all__ = ["summary", "summary_table", "summary_counts", "SOURCES"]
+
+# whose the published numbers are (the book's bibliography keys)
+SOURCES = {"Baugh 2011": "baugh2011", "Kooi 1983": "kooi1983", "Marlow 1981": "marlow1981"}
 
 
 # --- the landing page's summary: every number of the paper beside bowlib's -----------------------
 
-def _row(section, quantity, paper, ours, unit, how, chapter):
-    diff = (100.0 * (ours / paper - 1.0)
-            if isinstance(paper, (int, float)) and paper and ours == ours else None)
-    return {"section": section, "quantity": quantity, "paper": paper, "bowlib": ours,
-            "unit": unit, "difference_pct": diff, "how": how, "chapter": chapter}
+def _row(section, quantity, published, ours, unit, how, chapter, source="Baugh 2011"):
+    if source not in SOURCES:
+        raise ValueError(f"source: unknown {source!r} (one of {', '.join(SOURCES)})")
+    diff = (100.0 * (ours / published - 1.0)
+            if isinstance(published, (int, float)) and published and ours == ours else None)
+    return {"section": section, "quantity": quantity, "published": published, "source": source,
+            "bowlib": ours, "unit": unit, "difference_pct": diff, "how": how, "chapter": chapter}
 
 
 def summary() -> list[dict]:
-    """Every number of the paper beside bowlib's: rows with ``section``, ``quantity``, ``paper``
-    (a number, or text for the paper's bounds such as "> 160"), ``bowlib``, ``unit``,
-    ``difference_pct`` (None where the paper gives a bound or nothing), ``how`` (the model or
-    method) and ``chapter``.  Takes ~15 s."""
+    """Every published number beside bowlib's: rows with ``section``, ``quantity``,
+    ``published`` (a number, or text for the paper's bounds such as "> 160"), ``source`` (whose
+    number it is: "Baugh 2011", "Kooi 1983" or "Marlow 1981"), ``bowlib``, ``unit``,
+    ``difference_pct`` (None where the source gives a bound or nothing), ``how`` (the model or
+    method) and ``chapter``.  All computed live; takes ~10 s."""
     from ..bow import preset
     from ..limb import limb_mass
     from ..models import detailed, hickman, marlow, simple
@@ -51,7 +64,7 @@ def summary() -> list[dict]:
                      (hick.energy_balance["arrow"] + hick.energy_balance["string_kinetic"])
                      / hick.stored_energy, "", "Hickman's model, KL", "hickman"))
     rows.append(_row("Previous work", "Marlow: efficiency, inextensible string", 0.92,
-                     hick.efficiency, "", "Hickman's limb on KL", "marlow"))
+                     hick.efficiency, "", "Hickman's limb on KL", "marlow", "Marlow 1981"))
     EA = np.geomspace(1500, 1e6, 41) * u.LBF
     sweep = marlow.stiffness_sweep(kl, EA, string_inertia="linear")
     ea = max(marlow.stiffness_for_efficiency(kl, 0.78, sweep, string_inertia="linear"))
@@ -61,7 +74,7 @@ def summary() -> list[dict]:
                             ("potential", "potential", 0.02)):
         rows.append(_row("Previous work", f"Marlow: {label} energy at exit (78 % case)", val,
                          ms.energy_balance[key] / ms.stored_energy, "",
-                         f"Marlow's model, EA {ea / u.LBF:.0f} lbf", "marlow"))
+                         f"Marlow's model, EA {ea / u.LBF:.0f} lbf", "marlow", "Marlow 1981"))
     det = detailed.shoot(kl)
     kooi = {"draw_weight_lbf": det.draw_weight / u.LBF,
             "stored_energy_ftlb": det.stored_energy / u.FTLB,
@@ -72,7 +85,7 @@ def summary() -> list[dict]:
              "arrow_speed_fps": "arrow speed (385 gr)", "efficiency": "efficiency"}
     for k in KOOI:
         rows.append(_row("Comparison with Kooi", f"Kooi: {names[k]}", KOOI[k], kooi[k], units[k],
-                         "detailed model", "detailed_model"))
+                         "detailed model", "detailed_model", "Kooi 1983"))
     cmp = simple.kooi_comparison(kl)
     sim = cmp.shot
     simple_vals = {"draw_weight_lbf": sim.draw_weight / u.LBF,
@@ -128,3 +141,48 @@ def summary() -> list[dict]:
                          r["paper_speed_fps"], r["speed_lossless_fps"], "ft/s",
                          "detailed model, assumed design", "design_studies"))
     return rows
+
+
+def _sig(x, digits=4):
+    """x rounded to ``digits`` significant figures (numbers of 1000 and more to whole units)."""
+    if isinstance(x, str) or x is None:
+        return "—" if x is None else x
+    if x == 0 or not math.isfinite(x):
+        return float(x)
+    if abs(x) >= 1000:
+        return float(round(x))
+    return float(round(x, digits - 1 - int(math.floor(math.log10(abs(x))))))
+
+
+def summary_table(rows: list[dict], section: str | None = None) -> pd.DataFrame:
+    """The rows of :func:`summary` (those of one ``section`` if given) as a table: quantity, unit,
+    the published value and whose it is, bowlib's (4 significant figures), the difference in %
+    (one decimal; "—" where the source gives a bound or nothing) and the model that gives
+    bowlib's number.  Published numbers are shown as published (to 6 significant figures, which
+    only removes the float noise of a unit conversion)."""
+    sel = [r for r in rows if section is None or r["section"] == section]
+    if not sel:
+        raise ValueError(f"section: no rows for {section!r}")
+    return pd.DataFrame({
+        "quantity": [r["quantity"] for r in sel],
+        "unit": [r["unit"] or "–" for r in sel],
+        "published": pd.Series([_sig(r["published"], 6) for r in sel], dtype=object),
+        "published by": [r["source"] for r in sel],
+        "bowlib": pd.Series([_sig(r["bowlib"]) for r in sel], dtype=object),
+        "difference [%]": pd.Series(["—" if r["difference_pct"] is None
+                                     else round(r["difference_pct"], 1) + 0.0 for r in sel],
+                                    dtype=object),
+        "bowlib's model": [r["how"] for r in sel],
+    })
+
+
+def summary_counts(rows: list[dict], within_pct: float = 2.0) -> dict:
+    """How many rows there are, how many have a published number to compare with, how many of
+    those bowlib matches to ``within_pct`` %, and the same split by source."""
+    comparable = [r for r in rows if r["difference_pct"] is not None]
+    close = [r for r in comparable if abs(r["difference_pct"]) <= within_pct]
+    by_source = {src: {"rows": sum(r["source"] == src for r in rows),
+                       "comparable": sum(r["source"] == src for r in comparable),
+                       "within": sum(r["source"] == src for r in close)} for src in SOURCES}
+    return {"rows": len(rows), "comparable": len(comparable), "within": len(close),
+            "further": len(comparable) - len(close), "by_source": by_source}
