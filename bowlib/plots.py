@@ -62,18 +62,27 @@ def plot_profile(bow: Bow, ax=None):
     return ax
 
 
-def plot_sections(bow: Bow, ax=None):
-    """EI(s) and ρA(s) along the working limb (the stiffness/density part of Fig. 7)."""
+def plot_sections(bow: Bow, ax=None, imperial: bool = False):
+    """EI(s) and ρA(s) along the working limb (the stiffness/density part of Fig. 7), each
+    relative to its value at the handle, so that both read on one axis; the legend gives the
+    handle values (SI, or lbf in² and gr/in with ``imperial``).  The two curves are told apart by
+    line style and markers: where the thickness is constant they coincide (both ∝ width)."""
     ax = _axes(ax)
-    s = np.linspace(0.0, bow.limb_length, 400)
-    ax.plot(s / u.IN, _limb.EI(bow, s), "C0", label="EI")
+    s = np.linspace(0.0, bow.limb_length, 401)
+    ei, ra = _limb.EI(bow, s), _limb.rhoA(bow, s)
+    if imperial:
+        ei_text = f"{ei[0] / (u.LBF * u.IN**2):.0f} lbf in²"
+        ra_text = f"{ra[0] / (u.GR / u.IN):.0f} gr/in"
+    else:
+        ei_text, ra_text = f"{ei[0]:.1f} N m²", f"{ra[0]:.3f} kg/m"
+    ax.plot(s / u.IN, ei / ei[0], "C0-", lw=2.5, marker="o", markevery=(0, 50),
+            label=f"EI(s) / EI(0),  EI(0) = {ei_text}")
+    ax.plot(s / u.IN, ra / ra[0], "C3--", lw=1.5, marker="s", markevery=(25, 50), ms=5,
+            label=f"ρA(s) / ρA(0),  ρA(0) = {ra_text}")
     ax.set_xlabel("s, from the handle end [in]")
-    ax.set_ylabel("EI [N m²]", color="C0")
-    ax2 = ax.twinx()
-    ax2.plot(s / u.IN, _limb.rhoA(bow, s), "C3", label="ρA")
-    ax2.set_ylabel("ρA [kg/m]", color="C3")
-    ax.set_ylim(bottom=0)
-    ax2.set_ylim(bottom=0)
+    ax.set_ylabel("relative to the handle")
+    ax.set_ylim(0, 1.15 * max(1.0, float(np.max(ei / ei[0])), float(np.max(ra / ra[0]))))
+    ax.legend(loc="lower left", fontsize="small")
     return ax
 
 

@@ -163,3 +163,24 @@ def test_force_at_release(bow, hp, shot):
     assert ratio == pytest.approx(shot.exit_state["M_as"] / m_release, rel=1e-9)
     assert ratio == pytest.approx(0.703, abs=5e-4)
     assert shot.static_force[0] == pytest.approx(shot.draw_weight, rel=1e-9)
+
+
+def test_chapter_tables(bow, hp, shot):
+    """The tables of the chapter "Hickman's model" (bowlib.paper.hickman)."""
+    from bowlib.paper import hickman as chapter
+    par = chapter.parameters_table(bow, hp)["value"]
+    assert list(par) == [32.0, 8.0, 24.0, 1482, 35.55, 367, 0.132]
+    st = chapter.statics_table(bow, hp)
+    assert list(st.columns) == ["Hickman's lever", "exact statics", "difference [%]"]
+    assert list(st["Hickman's lever"]) == [35.55, 34.41, 62.4]
+    assert list(st["exact statics"]) == [35.55, 34.06, 60.8]
+    assert list(st["difference [%]"]) == [0.0, 1.0, 2.6]
+    ck = chapter.checks_table(bow, hp, shot)
+    assert list(ck["integrated"]) == list(ck["closed form"]) == [192.1, 0.9167, 17.503, 390.0]
+    ar = chapter.arrow_table(bow, hp)
+    assert list(ar.index) == [100, 200, 300, 385, 500, 700]
+    assert list(ar["speed [ft/s]"]) == [338.8, 256.8, 215.1, 192.1, 170.2, 145.2]
+    assert list(ar["efficiency [–]"]) == [0.741, 0.851, 0.896, 0.917, 0.935, 0.952]
+    assert set(ar["virtual mass [gr]"]) == {35.0}
+    assert list(ar["tension at exit [lbf]"]) == [1081, 648, 473, 390, 320, 250]
+    assert list(ar["÷ brace tension"]) == [17.3, 10.4, 7.6, 6.2, 5.1, 4.0]

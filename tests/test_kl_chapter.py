@@ -46,3 +46,24 @@ def test_convergence_table():
     rows = kl_bow.statics_convergence(KL, ns=(12, 24, 48))
     assert [round(r["order_weight"], 1) for r in rows[1:]] == [2.0, 2.0]
     assert rows[2]["rel_error_weight"] < 2e-4
+
+
+def test_chapter_tables():
+    """The tables of "The KL bow" (bowlib.paper.kl_bow), as the chapter shows them."""
+    c = draw_curve(KL)
+    assert list(kl_bow.statics_table(c)["bowlib"]) == [35.55, 34.06, 70.43, 60.8, 0.95, 0.523]
+    kooi = kl_bow.kooi_table(KL)
+    assert list(kooi.columns) == ["Kooi 1983", "bowlib", "difference [%]"]
+    assert list(kooi["Kooi 1983"]) == [35.08, 33.31]
+    assert list(kooi["bowlib"]) == [35.55, 34.06]
+    assert list(kooi["difference [%]"]) == [1.34, 2.26]
+    sec = kl_bow.sections_table(KL)
+    assert list(sec["EI [N m²]"]) == [113.13, 56.56, 37.71, 37.71]
+    assert list(kl_bow.strain_table(c)["strain at full draw [%]"]) == \
+        [0.769, 0.849, 0.917, 0.946, 0.364]
+    conv = kl_bow.convergence_table(kl_bow.statics_convergence(KL, ns=(12, 24, 48)))
+    assert list(conv.index) == [12, 24, 48]
+    assert list(conv["order"]) == ["—", 2.0, 2.0]
+    assert list(conv["draw weight [lbf]"]) == [35.4466, 35.5289, 35.5496]
+    w, e = kl_bow.extrapolated_statics(KL)
+    assert round(w / u.LBF, 3) == 35.556 and round(e / u.FTLB, 3) == 34.068

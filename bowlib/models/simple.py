@@ -545,23 +545,15 @@ def window_sensitivity(bow: Bow, periods=(0.25, 0.35, 0.5, 0.75, 1.0, 1.5, 2.0),
 
 
 def plot_parameters(bow: Bow, params: SimpleParams, ax=None):
-    """Fig. 7: the modelling parameters of ``bow`` — EI(s) and ρA(s) along the working limb with
-    the simple model's joints, springs and mass."""
+    """Fig. 7: the modelling parameters of ``bow`` — EI(s) and ρA(s) along the working limb
+    (relative to the handle, :func:`bowlib.plots.plot_sections`) with the simple model's joints,
+    springs and mass."""
     import matplotlib.pyplot as plt
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 4))
-    L1 = bow.limb_length
-    s = np.linspace(0.0, L1, 401)
-    ax.plot(s / u.IN, EI(bow, s) / (u.LBF * u.IN**2), color="tab:blue", label="EI(s)")
+    from ..plots import plot_sections
+    plot_sections(bow, ax=ax, imperial=True)
     ax.set_xlabel("distance from the handle along the limb, s [in]")
-    ax.set_ylabel("EI [lbf in²]", color="tab:blue")
-    ax2 = ax.twinx()
-    from ..limb import rhoA
-    ax2.plot(s / u.IN, rhoA(bow, s) / (u.GR / u.IN), color="tab:brown", ls="--",
-             label="ρA(s)")
-    ax2.set_ylabel("ρA [gr/in]", color="tab:brown")
-    ax2.set_ylim(0, None)
-    ax.set_ylim(0, None)
     sm = params.static
     for pos, text in ((sm.L10, f"joint 1: $L_{{10}}$ = {sm.L10 / u.IN:.2f} in\n"
                                f"$K_1$ = {sm.K1 / (u.LBF * u.IN):.0f} in-lbf/rad"),
@@ -569,7 +561,7 @@ def plot_parameters(bow: Bow, params: SimpleParams, ax=None):
                                f"$K_2$ = {sm.K2 / (u.LBF * u.IN):.0f} in-lbf/rad\n"
                                f"$M_2$ = {params.M2 / u.GR:.0f} gr")):
         ax.axvline(pos / u.IN, color="0.3", ls="--", lw=1)
-        ax.annotate(text, (pos / u.IN, ax.get_ylim()[1] * 0.95), xytext=(-4, 0),
+        ax.annotate(text, (pos / u.IN, ax.get_ylim()[1] * 0.97), xytext=(-4, 0),
                     textcoords="offset points", ha="right", va="top", fontsize=8)
     ax.set_title("Modelling parameters")
     return ax

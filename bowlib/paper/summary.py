@@ -13,6 +13,7 @@ import pandas as pd
 
 from .. import units as u
 from .kl_bow import KOOI
+from .tables import mixed
 
 __all__ = ["summary", "summary_table", "summary_counts", "SOURCES"]
 
@@ -166,12 +167,11 @@ def summary_table(rows: list[dict], section: str | None = None) -> pd.DataFrame:
     return pd.DataFrame({
         "quantity": [r["quantity"] for r in sel],
         "unit": [r["unit"] or "–" for r in sel],
-        "published": pd.Series([_sig(r["published"], 6) for r in sel], dtype=object),
+        "published": mixed(_sig(r["published"], 6) for r in sel),
         "published by": [r["source"] for r in sel],
-        "bowlib": pd.Series([_sig(r["bowlib"]) for r in sel], dtype=object),
-        "difference [%]": pd.Series(["—" if r["difference_pct"] is None
-                                     else round(r["difference_pct"], 1) + 0.0 for r in sel],
-                                    dtype=object),
+        "bowlib": mixed(_sig(r["bowlib"]) for r in sel),
+        "difference [%]": mixed("—" if r["difference_pct"] is None
+                                else round(r["difference_pct"], 1) + 0.0 for r in sel),
         "bowlib's model": [r["how"] for r in sel],
     })
 
