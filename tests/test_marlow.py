@@ -133,3 +133,25 @@ def test_limb_is_hickmans(bow, hp):
     tab = hp.table()
     assert (round(tab["hinge_in"], 1), round(tab["lever_in"], 1), round(tab["K_inlbf_rad"]),
             round(tab["M_gr"])) == (8.0, 24.0, 1482, 367)
+
+
+def test_chapter_tables(bow, sweeps):
+    """The tables of the chapter "Marlow's model" (bowlib.paper.marlow): Marlow's numbers in
+    their own column, bowlib's beside them."""
+    from bowlib.paper import marlow as chapter
+    st = chapter.sweep_table(sweeps)
+    assert list(st.iloc[:, 0]) == [0.798, 0.779]
+    assert list(st.iloc[:, 1]) == [0.909, 0.907]
+    assert list(st["inextensible (Hickman)"]) == [0.917, 0.917]
+    cases = chapter.marlow_cases(bow, sweeps)
+    stiff = chapter.stiffness_table(cases)
+    assert list(stiff["EA giving 78 % [lbf]"]) == ["2112, 4003", "4457, 6536, 8702"]
+    assert list(stiff["EA chosen [lbf]"]) == [4003, 8702]
+    assert list(stiff["stretch at brace [%]"]) == [1.56, 0.72]
+    assert list(stiff["stretch at full draw [%]"]) == [1.07, 0.49]
+    split = chapter.split_table(cases)
+    assert list(split.columns) == ["Marlow 1981 [%]", "bowlib, lumped string [%]",
+                                   "bowlib, linear string [%]"]
+    assert list(split["Marlow 1981 [%]"]) == [78, 11, 9, 2]
+    assert list(split["bowlib, lumped string [%]"]) == [78.0, 13.5, 7.1, 1.4]
+    assert list(split["bowlib, linear string [%]"]) == [78.0, 10.2, 9.4, 2.4]
