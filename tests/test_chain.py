@@ -109,3 +109,23 @@ def test_six_joints_against_many(conv):
 def test_bad_n(bow):
     with pytest.raises(ValueError, match="n:"):
         chain.chain(bow, 1)
+
+
+def test_chapter_tables():
+    """The tables of "The six-joint chain" (bowlib.paper.six_joint_chain)."""
+    import bowlib
+    from bowlib.models import chain as _chain
+    from bowlib.paper import six_joint_chain as chapter
+    kl = bowlib.preset("kl")
+    sp = chapter.springs_table(_chain.chain(kl, 6))
+    assert list(sp["K_j [in-lbf/rad]"]) == [14158, 6139, 4902, 3661, 2606, 2464]
+    assert list(sp["k_j [lbf/in]"]) == [497.7, 215.8, 172.3, 128.7, 91.6, 86.6]
+    assert list(sp["m [gr]"]) == [696.8, 557.4, 418.1, 296.3, 278.7, 139.4]
+    conv = _chain.convergence(kl)
+    ct = chapter.convergence_table(conv)
+    assert list(ct.index) == [6, 12, 24, 48, 96, 192]
+    assert list(ct["compliance [in/lbf]"]) == [0.40615, 0.40171, 0.4006, 0.40033, 0.40026, 0.40024]
+    assert list(ct["error [%]"]) == [1.478, 0.37, 0.093, 0.023, 0.006, 0.001]
+    assert list(ct["f1 [Hz]"]) == [20.49, 20.9, 21.0, 21.03, 21.04, 21.04]
+    dv = chapter.deviation_table(conv)
+    assert list(dv.iloc[:, 0]) == [20.1, 7.2, 2.3, 0.7, 0.2, 0.0]

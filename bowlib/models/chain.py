@@ -244,13 +244,16 @@ def plot_schematic(ch: LumpedChain, ax=None, deflection: float = 0.12):
 
 
 def plot_step_response(bow: Bow, ns=(6, 192), t_end: float | None = None, ax=None):
-    """Tip response to a unit step force for chains of ``ns`` joints [in per lbf]."""
+    """Tip response to a unit step force for chains of ``ns`` joints [in per lbf]; the curves,
+    close to each other, are told apart by line style as well as colour."""
     import matplotlib.pyplot as plt
     if ax is None:
         _, ax = plt.subplots(figsize=(6, 3.5))
     conv = convergence(bow, ns=ns, t_end=t_end)
-    for n, r in zip(conv.n, conv.response):
-        ax.plot(conv.t * 1e3, r * u.LBF / u.IN, label=f"{n} joints")
+    styles = ("-", "--", "-.", (0, (1, 1)))
+    for k, (n, r) in enumerate(zip(conv.n, conv.response)):
+        ax.plot(conv.t * 1e3, r * u.LBF / u.IN, ls=styles[k % len(styles)],
+                lw=2.2 if k == 0 else 1.6, label=f"{n} joints")
     ax.axhline(conv.exact_compliance * u.LBF / u.IN, color="0.5", ls=":", label="static")
     ax.set_xlabel("time [ms]")
     ax.set_ylabel("tip deflection per force [in/lbf]")
