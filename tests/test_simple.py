@@ -382,3 +382,33 @@ def test_arrow_thrown_off_before_brace_is_refused():
         simple.shoot(bow, 400 * u.GR)
     kept = simple.shoot(bow, 400 * u.GR, early_exit="keep")
     assert kept.arrow_position[-1] > bow.brace + 0.5 * (bow.draw - bow.brace)
+
+
+def test_chapter_tables(bow, params, shot):
+    """The tables of "The simple model" (bowlib.paper.simple_model): the paper's numbers in
+    their own column."""
+    from bowlib.paper import simple_model as chapter
+    mt = chapter.matching_table(bow)
+    assert list(mt["L21/L20"]) == [0.75, 0.7501, 0.7524, 0.7591, 0.7639, 0.7696]
+    assert list(mt["K1 [in-lbf/rad]"]) == [3234, 2178, 1865, 1653, 1577, 1515]
+    assert list(mt["K2 [in-lbf/rad]"]) == [1622, 1149, 869, 503, 273, "∞"]
+    assert all(mt["limit check"])
+    nc = chapter.nonlinear_check(bow, params)
+    assert list(nc["simple model [in/lbf]"]) == list(nc["limb [in/lbf]"]) == [0.40023, 0.33414]
+    assert list(chapter.parameters_table(params)["value"]) == \
+        [6.96, 28.93, 21.97, 3.07, 1647, 486, 540, 0.194]
+    st = chapter.statics_table(bow, params)
+    assert list(st["simple model"]) == [34.97, 33.85]
+    assert list(st["paper (Baugh 2011)"]) == [34.9, 33.86]
+    assert list(st["vs paper [%]"]) == [0.2, 0.0]
+    assert list(st["vs exact [%]"]) == [-1.6, -0.6]
+    sh = chapter.shot_table(shot)
+    assert list(sh["simple model"]) == [175.3, 0.776]
+    assert list(sh["paper (Baugh 2011)"]) == [176.1, 0.78]
+    assert list(sh["difference [%]"]) == [-0.4, -0.5]
+    assert list(chapter.energy_table(shot).iloc[:, 0]) == [0.776, 0.071, 0.142, 0.011, 0.0]
+    wt = chapter.window_table(simple.window_sensitivity(bow, periods=(0.5,)))
+    assert list(wt.loc[0.5]) == [0.904, 540, 0.03, 175.3, 0.776]
+    el = chapter.elastic_table(bow, params)
+    assert list(el["speed [ft/s]"]) == [175.8, 176.9, 178.7]
+    assert list(el["efficiency [–]"]) == [0.781, 0.791, 0.809]
