@@ -67,3 +67,15 @@ def test_chapter_tables():
     assert list(conv["draw weight [lbf]"]) == [35.4466, 35.5289, 35.5496]
     w, e = kl_bow.extrapolated_statics(KL)
     assert round(w / u.LBF, 3) == 35.556 and round(e / u.FTLB, 3) == 34.068
+
+
+def test_introduction_shot():
+    """The introduction's lossless KL shot with a 350 gr arrow (detailed model)."""
+    from bowlib.models import detailed
+    shot = detailed.shoot(KL, arrow_mass=350 * u.GR)
+    assert round(shot.arrow_speed / u.FPS, 1) == 184.3
+    assert round(shot.efficiency, 3) == 0.776
+    shares = [round(100 * v / shot.stored_energy, 1) for v in shot.energy_balance.values()]
+    assert shares == [77.6, 8.6, 9.1, 4.7, 0.0]
+    assert round(shot.arrow_energy / u.FTLB, 1) == 26.4
+    assert round(shot.stored_energy / u.FTLB, 1) == 34.0
