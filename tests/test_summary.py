@@ -63,7 +63,8 @@ def test_table_as_data(rows):
     tables = [summary_table(rows, s) for s in sections]
     assert sum(len(t) for t in tables) == 63
     kooi = summary_table(rows, "Comparison with Kooi")
-    assert list(kooi.columns) == ["quantity", "unit", "published", "published by", "bowlib",
+    assert kooi.index.name == "quantity"
+    assert list(kooi.columns) == ["unit", "published", "published by", "bowlib",
                                   "difference [%]", "bowlib's model"]
     first = kooi.iloc[0]
     assert (first["published"], first["published by"], first["bowlib"], first["difference [%]"]) \
@@ -85,6 +86,7 @@ def test_landing_page_names_the_cached_files_and_their_commands():
     command that rebuilt it (the one stored in the file) with --out to that file."""
     nb = nbformat.read(BOOK / "index.ipynb", as_version=4)
     text = "\n".join(c.source for c in nb.cells if c.cell_type == "markdown")
+    text = " ".join(text.replace("\\\n", " ").split())      # shell line continuations
     design = json.loads((BOOK / "data" / "design_checks.json").read_text())
     assert design["command"] in text
     for name in ("blind_trial.json", "blind_trial_flexible.json"):

@@ -156,7 +156,8 @@ def _sig(x, digits=4):
 
 
 def summary_table(rows: list[dict], section: str | None = None) -> pd.DataFrame:
-    """The rows of :func:`summary` (those of one ``section`` if given) as a table: quantity, unit,
+    """The rows of :func:`summary` (those of one ``section`` if given) as a table indexed by the
+    quantity: unit,
     the published value and whose it is, bowlib's (4 significant figures), the difference in %
     (one decimal; "—" where the source gives a bound or nothing) and the model that gives
     bowlib's number.  Published numbers are shown as published (to 6 significant figures, which
@@ -173,7 +174,7 @@ def summary_table(rows: list[dict], section: str | None = None) -> pd.DataFrame:
         "difference [%]": mixed("—" if r["difference_pct"] is None
                                 else round(r["difference_pct"], 1) + 0.0 for r in sel),
         "bowlib's model": [r["how"] for r in sel],
-    })
+    }).set_index("quantity")
 
 
 def summary_counts(rows: list[dict], within_pct: float = 2.0) -> dict:
