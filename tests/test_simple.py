@@ -8,7 +8,6 @@ import sys
 
 import numpy as np
 import pytest
-from scipy.optimize import root
 
 import bowlib
 from bowlib import limb, units as u
@@ -88,21 +87,14 @@ def test_circular_arc_limb_gives_hickmans_three_quarters(bow):
 
 def test_nonlinear_equilibrium_reproduces_the_limb(bow, params):
     """The two-joint limb solved in large rotations under a small tip force."""
-    sm, p = params.static, params.limb
-    F = 0.01 * u.LBF
-
-    def balance(a):
-        return [p.K1 * a[0] - p.K2 * (a[1] - a[0]) - F * p.L21 * math.cos(a[0]),
-                p.K2 * (a[1] - a[0]) - F * p.L32 * math.cos(a[1])]
-
-    a = root(balance, [0.0, 0.0], tol=1e-15).x
-    pts = p.points(a[0], a[1])
-    sdF = limb.small_deflection(bow, F, n=8001)
-    assert pts[3, 0] / F == pytest.approx(sdF.compliance, rel=2e-6)
-    assert pts[3, 0] / F * u.LBF / u.IN == pytest.approx(0.40023, abs=5e-6)
-    x2 = np.interp(sm.L20, sdF.s, sdF.x)
-    assert pts[2, 0] / F == pytest.approx(x2 / F, rel=2e-5)
-    assert pts[2, 0] / F * u.LBF / u.IN == pytest.approx(0.33414, abs=5e-6)
+    from bowlib.paper.simple_model import nonlinear_equilibrium
+    eq = nonlinear_equilibrium(bow, params, 0.01 * u.LBF)
+    assert eq["model_tip"] == pytest.approx(eq["limb_tip"], rel=2e-6)
+    assert eq["model_tip"] * u.LBF / u.IN == pytest.approx(0.40023, abs=5e-6)
+    assert eq["limb_tip"] == pytest.approx(limb.small_deflection(bow, 1.0, n=8001).compliance,
+                                           rel=1e-9)
+    assert eq["model_joint2"] == pytest.approx(eq["limb_L20"], rel=2e-5)
+    assert eq["model_joint2"] * u.LBF / u.IN == pytest.approx(0.33414, abs=5e-6)
 
 
 # --- step-response fit (appendix step 4) ------------------------------------------------------------

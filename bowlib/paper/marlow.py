@@ -11,7 +11,7 @@ import pandas as pd
 
 from .. import units as u
 from ..bow import Bow
-from ..models import hickman, lumped, marlow
+from ..models import lumped, marlow
 from ..shot import Shot
 
 __all__ = ["MARLOW", "SWEEP_EA_LBF", "MarlowCase", "sweeps", "marlow_cases", "sweep_table",

@@ -17,7 +17,7 @@ from ..models import simple
 from ..statics import draw_curve
 from .tables import mixed
 
-__all__ = ["matching_table", "nonlinear_check", "parameters_table", "statics_table",
+__all__ = ["matching_table", "nonlinear_equilibrium", "nonlinear_check", "parameters_table", "statics_table",
            "shot_table", "energy_table", "window_table", "target_table", "elastic_table"]
 
 _INLBF = u.LBF * u.IN
@@ -40,11 +40,12 @@ def matching_table(bow: Bow, fractions=(0.5, 0.7, 0.8, 0.9, 0.95, 1.0)) -> pd.Da
     }).set_index("L20/L1")
 
 
-def nonlinear_check(bow: Bow, params: simple.SimpleParams, force: float = 0.01 * u.LBF
-                    ) -> pd.DataFrame:
-    """The model's nonlinear equilibrium under a small horizontal tip force (angles and all,
-    solved numerically) beside the limb's small deflection: tip compliance and the deflection of
-    joint 2 (the limb's point L20), per unit force."""
+def nonlinear_equilibrium(bow: Bow, params: simple.SimpleParams, force: float = 0.01 * u.LBF
+                          ) -> dict:
+    """The two-joint limb's nonlinear equilibrium under a small horizontal tip force ``force``
+    [N] (moment balance in large rotations, no string, solved numerically) and the continuous
+    limb's small deflection under it: the deflections of the tip and of joint 2 (the limb's
+    point L20), per unit force [m/N]."""
     p, F = params.limb, force
 
     def balance(a):
@@ -54,12 +55,19 @@ def nonlinear_check(bow: Bow, params: simple.SimpleParams, force: float = 0.01 *
     a = root(balance, [0.0, 0.0], tol=1e-15).x
     pts = p.points(a[0], a[1])
     sd = limb.small_deflection(bow, F, n=8001)
-    x2 = np.interp(params.static.L20, sd.s, sd.x)
-    per = u.LBF / u.IN / F
-    return pd.DataFrame({"simple model [in/lbf]": [round(pts[3, 0] * per, 5),
-                                                   round(pts[2, 0] * per, 5)],
-                         "limb [in/lbf]": [round(sd.compliance * u.LBF / u.IN, 5),
-                                           round(x2 * per, 5)]},
+    return {"model_tip": pts[3, 0] / F, "model_joint2": pts[2, 0] / F,
+            "limb_tip": sd.compliance, "limb_L20": np.interp(params.static.L20, sd.s, sd.x) / F}
+
+
+def nonlinear_check(bow: Bow, params: simple.SimpleParams, force: float = 0.01 * u.LBF
+                    ) -> pd.DataFrame:
+    """:func:`nonlinear_equilibrium` as a table [in/lbf]: the model beside the limb."""
+    eq = nonlinear_equilibrium(bow, params, force)
+    per = u.LBF / u.IN
+    return pd.DataFrame({"simple model [in/lbf]": [round(eq["model_tip"] * per, 5),
+                                                   round(eq["model_joint2"] * per, 5)],
+                         "limb [in/lbf]": [round(eq["limb_tip"] * per, 5),
+                                           round(eq["limb_L20"] * per, 5)]},
                         index=pd.Index(["tip deflection per force",
                                         "joint 2 (limb point L20) per force"], name="quantity"))
 
