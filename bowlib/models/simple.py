@@ -545,15 +545,28 @@ def window_sensitivity(bow: Bow, periods=(0.25, 0.35, 0.5, 0.75, 1.0, 1.5, 2.0),
 
 
 def plot_parameters(bow: Bow, params: SimpleParams, ax=None):
-    """Fig. 7: the modelling parameters of ``bow`` — EI(s) and ρA(s) along the working limb
-    (relative to the handle, :func:`bowlib.plots.plot_sections`) with the simple model's joints,
-    springs and mass."""
+    """Fig. 7: the modelling parameters of ``bow`` — EI(s) and ρA(s) along the working limb, each
+    on its own axis, with the simple model's joints, springs and mass."""
     import matplotlib.pyplot as plt
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 4))
-    from ..plots import plot_sections
-    plot_sections(bow, ax=ax, imperial=True)
+    from ..limb import rhoA
+    s = np.linspace(0.0, bow.limb_length, 401)
+    ei = EI(bow, s) / (u.LBF * u.IN**2)
+    ra = rhoA(bow, s) / (u.GR / u.IN)
+    # EI and ρA are often proportional (constant thickness): each on its own axis, the ρA axis
+    # scaled so that its curve runs in the lower half, told apart by colour, style and markers
+    ax.plot(s / u.IN, ei, color="tab:blue", lw=2, marker="o", markevery=(0, 50), label="EI(s)")
     ax.set_xlabel("distance from the handle along the limb, s [in]")
+    ax.set_ylabel("EI [lbf in²]", color="tab:blue")
+    ax.set_ylim(0, 1.3 * ei.max())
+    ax2 = ax.twinx()
+    ax2.plot(s / u.IN, ra, color="tab:brown", ls="--", marker="s", markevery=(25, 50), ms=5,
+             label="ρA(s)")
+    ax2.set_ylabel("ρA [gr/in]", color="tab:brown")
+    ax2.set_ylim(0, 2.3 * ra.max())
+    lines = ax.get_lines() + ax2.get_lines()
+    ax.legend(lines, [ln.get_label() for ln in lines], loc="lower left", fontsize="small")
     sm = params.static
     for pos, text in ((sm.L10, f"joint 1: $L_{{10}}$ = {sm.L10 / u.IN:.2f} in\n"
                                f"$K_1$ = {sm.K1 / (u.LBF * u.IN):.0f} in-lbf/rad"),
