@@ -8,7 +8,6 @@ import sys
 
 import numpy as np
 import pytest
-from scipy.optimize import root
 
 import bowlib
 from bowlib import limb, units as u
@@ -88,21 +87,14 @@ def test_circular_arc_limb_gives_hickmans_three_quarters(bow):
 
 def test_nonlinear_equilibrium_reproduces_the_limb(bow, params):
     """The two-joint limb solved in large rotations under a small tip force."""
-    sm, p = params.static, params.limb
-    F = 0.01 * u.LBF
-
-    def balance(a):
-        return [p.K1 * a[0] - p.K2 * (a[1] - a[0]) - F * p.L21 * math.cos(a[0]),
-                p.K2 * (a[1] - a[0]) - F * p.L32 * math.cos(a[1])]
-
-    a = root(balance, [0.0, 0.0], tol=1e-15).x
-    pts = p.points(a[0], a[1])
-    sdF = limb.small_deflection(bow, F, n=8001)
-    assert pts[3, 0] / F == pytest.approx(sdF.compliance, rel=2e-6)
-    assert pts[3, 0] / F * u.LBF / u.IN == pytest.approx(0.40023, abs=5e-6)
-    x2 = np.interp(sm.L20, sdF.s, sdF.x)
-    assert pts[2, 0] / F == pytest.approx(x2 / F, rel=2e-5)
-    assert pts[2, 0] / F * u.LBF / u.IN == pytest.approx(0.33414, abs=5e-6)
+    from bowlib.paper.simple_model import nonlinear_equilibrium
+    eq = nonlinear_equilibrium(bow, params, 0.01 * u.LBF)
+    assert eq["model_tip"] == pytest.approx(eq["limb_tip"], rel=2e-6)
+    assert eq["model_tip"] * u.LBF / u.IN == pytest.approx(0.40023, abs=5e-6)
+    assert eq["limb_tip"] == pytest.approx(limb.small_deflection(bow, 1.0, n=8001).compliance,
+                                           rel=1e-9)
+    assert eq["model_joint2"] == pytest.approx(eq["limb_L20"], rel=2e-5)
+    assert eq["model_joint2"] * u.LBF / u.IN == pytest.approx(0.33414, abs=5e-6)
 
 
 # --- step-response fit (appendix step 4) ------------------------------------------------------------
@@ -382,3 +374,33 @@ def test_arrow_thrown_off_before_brace_is_refused():
         simple.shoot(bow, 400 * u.GR)
     kept = simple.shoot(bow, 400 * u.GR, early_exit="keep")
     assert kept.arrow_position[-1] > bow.brace + 0.5 * (bow.draw - bow.brace)
+
+
+def test_chapter_tables(bow, params, shot):
+    """The tables of "The simple model" (bowlib.paper.simple_model): the paper's numbers in
+    their own column."""
+    from bowlib.paper import simple_model as chapter
+    mt = chapter.matching_table(bow)
+    assert list(mt["L21/L20"]) == [0.75, 0.7501, 0.7524, 0.7591, 0.7639, 0.7696]
+    assert list(mt["K1 [in-lbf/rad]"]) == [3234, 2178, 1865, 1653, 1577, 1515]
+    assert list(mt["K2 [in-lbf/rad]"]) == [1622, 1149, 869, 503, 273, "∞"]
+    assert all(mt["limit check"])
+    nc = chapter.nonlinear_check(bow, params)
+    assert list(nc["simple model [in/lbf]"]) == list(nc["limb [in/lbf]"]) == [0.40023, 0.33414]
+    assert list(chapter.parameters_table(params)["value"]) == \
+        [6.96, 28.93, 21.97, 3.07, 1647, 486, 540, 0.194]
+    st = chapter.statics_table(bow, params)
+    assert list(st["simple model"]) == [34.97, 33.85]
+    assert list(st["paper (Baugh 2011)"]) == [34.9, 33.86]
+    assert list(st["vs paper [%]"]) == [0.2, 0.0]
+    assert list(st["vs exact [%]"]) == [-1.6, -0.6]
+    sh = chapter.shot_table(shot)
+    assert list(sh["simple model"]) == [175.3, 0.776]
+    assert list(sh["paper (Baugh 2011)"]) == [176.1, 0.78]
+    assert list(sh["difference [%]"]) == [-0.4, -0.5]
+    assert list(chapter.energy_table(shot).iloc[:, 0]) == [0.776, 0.071, 0.142, 0.011, 0.0]
+    wt = chapter.window_table(simple.window_sensitivity(bow, periods=(0.5,)))
+    assert list(wt.loc[0.5]) == [0.904, 540, 0.03, 175.3, 0.776]
+    el = chapter.elastic_table(bow, params)
+    assert list(el["speed [ft/s]"]) == [175.8, 176.9, 178.7]
+    assert list(el["efficiency [–]"]) == [0.781, 0.791, 0.809]
