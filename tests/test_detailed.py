@@ -347,6 +347,15 @@ def test_chapter_kooi_rows():
     assert [round(rinf[k], 2) for k in ("draw_weight_lbf", "stored_energy_ftlb",
                                         "arrow_speed_fps")] == [35.56, 34.07, 178.79]
     assert round(r16["efficiency"], 3) == 0.801 and round(rinf["efficiency"], 3) == 0.802
+    # the chapter's table: Kooi's column labelled as his, the difference of n → ∞ from it
+    tab = study.kooi_table(rows)
+    assert list(tab.columns) == ["Kooi 1983", "bowlib detailed, n = 16", "bowlib detailed, n → ∞",
+                                 "bowlib n → ∞ vs Kooi [%]"]
+    assert list(tab.index) == ["draw weight [lbf]", "stored energy [ft-lb]",
+                               "arrow speed [ft/s]", "efficiency [-]"]
+    assert list(tab["Kooi 1983"]) == [35.08, 33.31, 172.65, 0.765]
+    assert list(tab["bowlib detailed, n → ∞"]) == [35.56, 34.07, 178.79, 0.802]
+    assert list(tab["bowlib n → ∞ vs Kooi [%]"].round(1)) == [1.4, 2.3, 3.6, 4.8]
 
 
 def test_chapter_reconciliation():
@@ -363,6 +372,10 @@ def test_chapter_reconciliation():
         "arrow 336 gr": (0.765, 186.74, 34.01),
     }
     assert round(rec.string_EA_lbf) == 10169
+    tab = study.reconcile_table(rec)
+    assert list(tab.columns) == ["efficiency [-]", "arrow speed [ft/s]", "stored energy [ft-lb]"]
+    assert {k: tuple(v) for k, v in tab.iloc[:-1].iterrows()} == got
+    assert tab.index[-1] == "Kooi 1983" and tuple(tab.iloc[-1]) == (0.765, 172.65, 33.31)
     assert round(100 * rec.brace_stretch, 2) == 0.60
 
 
@@ -379,6 +392,14 @@ def test_chapter_convergence():
     assert list(np.round(100 * ct.error, 4)) == [0.0179, 0.0045, 0.0011, 0.0003]
     assert list(np.round(ct.order, 2)) == [1.99, 2.06, 2.04]
     assert [f"{e:.1e}" for e in ct.energy_error] == ["2.9e-04", "7.2e-05", "1.8e-05", "4.5e-06"]
+    tn, tt = study.convergence_table(cn, "n"), study.convergence_table(ct, "dt")
+    assert list(tn.index) == [4, 8, 16, 32] and tn.index.name == "bars per limb n"
+    assert list(tn["arrow speed [ft/s]"]) == [172.269, 177.391, 178.499, 178.724]
+    assert list(tn["error [%]"]) == [-3.656, -0.791, -0.172, -0.046]
+    assert list(tn["observed order"]) == ["", "2.21", "2.20", "1.90"]
+    assert list(tt.index) == [1.6, 0.8, 0.4, 0.2]
+    assert list(tt["error [%]"]) == [0.0179, 0.0045, 0.0011, 0.0003]
+    assert list(tt["energy error [-]"]) == ["2.9e-04", "7.2e-05", "1.8e-05", "4.5e-06"]
 
 
 def test_chapter_independent_mass_spring():
@@ -412,6 +433,11 @@ def test_chapter_options():
         "tip masses 50 gr": (35.50, 34.01, 178.14, 0.797, 0.0, 0.0),
         "centre mass 30 gr": (35.50, 34.01, 173.88, 0.760, 0.0, 0.0),
     }
+    tab = study.option_table(opts)
+    assert list(tab.columns) == ["draw weight [lbf]", "stored energy [ft-lb]",
+                                 "arrow speed [ft/s]", "efficiency [-]", "loop loss [-]",
+                                 "dissipated [-]"]
+    assert {k: tuple(v) for k, v in tab.iterrows()} == got
     hb = KL.replace(material=dict(hysteresis=0.10))
     curve = draw_curve(hb)
     down = letdown_curve(curve)
@@ -426,6 +452,10 @@ def test_chapter_arrow_sweep():
     assert list(np.round(sw["efficiency"], 3)) == [0.504, 0.601, 0.732, 0.810, 0.860, 0.912,
                                                    0.932, 0.960]
     assert list(np.round(sw["virtual_mass_gr"])) == [148, 133, 110, 94, 82, 68, 73, 84]
+    tab = study.arrow_sweep_table(sw)
+    assert list(tab.index) == [150, 200, 300, 400, 500, 700, 1000, 2000]
+    assert list(tab["arrow speed [ft/s]"]) == list(np.round(sw["speed_fps"], 2))
+    assert list(tab["virtual mass K [gr]"]) == [148, 133, 110, 94, 82, 68, 73, 84]
 
 
 def test_plots_return_axes(kl_motion):

@@ -104,6 +104,16 @@ def test_chapter_string_mass(sm):
     assert list(np.round(sm.tips_at_rest_share, 3)) == [0.197, 0.164, 0.123, 0.099, 0.082,
                                                         0.066]
     assert list(np.round(sm.limb_share, 3)) == [0.311, 0.260, 0.185, 0.135, 0.101, 0.066]
+    speeds, energies = study.string_mass_tables(sm)
+    assert list(speeds.index) == [178, 213, 284, 355, 426, 532]
+    assert list(speeds.columns) == ["arrow speed [ft/s]", "+100 gr string [%]", "+33 gr arrow [%]",
+                                    "+33 gr arrow, constant K [%]"]
+    assert list(speeds["+100 gr string [%]"]) == [-2.98, -3.08, -3.11, -2.96, -2.73, -2.44]
+    assert list(speeds["+33 gr arrow, constant K [%]"]) == [-5.59, -5.00, -4.12, -3.51, -3.05,
+                                                            -2.55]
+    assert list(energies["efficiency, +33 gr arrow [-]"]) == [0.619, 0.671, 0.749, 0.803,
+                                                              0.842, 0.883]
+    assert list(energies["left in the limbs [-]"]) == [0.311, 0.260, 0.185, 0.135, 0.101, 0.066]
 
 
 def test_flexible_string(fl):
@@ -128,6 +138,14 @@ def test_chapter_flexible_string(fl):
     assert list(np.round(100 * fl.flexible_slope, 2)) == [-1.15, -5.03, -3.15]
     assert round(100 * fl.difference.min(), 2) == -2.75
     assert round(100 * fl.difference.max(), 2) == 3.62
+    tab = study.flexible_table(fl)
+    assert list(tab.index) == [(178, "straight"), (178, "flexible"), (355, "straight"),
+                               (355, "flexible"), (532, "straight"), (532, "flexible")]
+    assert list(tab.columns) == ["55 gr string [ft/s]", "105 gr string [ft/s]",
+                                 "155 gr string [ft/s]", "205 gr string [ft/s]",
+                                 "per 100 gr [%]"]
+    assert list(tab.loc[(355, "flexible")]) == [185.69, 184.80, 177.31, 173.14, -5.03]
+    assert list(tab.loc[(178, "straight")]) == [223.24, 219.75, 216.53, 213.20, -3.06]
 
 
 # --- 2b: damping and a light arrow -------------------------------------------------------------
@@ -156,7 +174,7 @@ def test_damping_gain_is_converged_and_independent(dc):
 def test_chapter_damping(dc):
     assert list(np.round(dc.mode_zeta, 2)) == [0.05, 0.23, 0.59, 1.11]
     assert list(np.round(dc.arrow_gr)) == [178, 355, 532]
-    got = {k: list(np.round(100 * v, 2)) for k, v in dc.resolution.items()}
+    got = got_res = {k: list(np.round(100 * v, 2)) for k, v in dc.resolution.items()}
     assert got == {"n = 16, cfl = 1.6 (default)": [1.18, -1.97, -2.49],
                    "n = 16, cfl = 0.2": [1.27, -1.92, -2.46],
                    "n = 32, cfl = 1.6": [0.99, -1.96, -2.53],
@@ -172,6 +190,13 @@ def test_chapter_damping(dc):
                    "mass-spring, mass": [-2.20, -1.98],
                    "mass-spring, rayleigh": [-0.81, -2.04]}
     assert f"{dc.independent_energy_error:.0e}" == "2e-07"
+    change, energy, indep = study.damping_tables(dc)
+    assert list(change.columns) == ["178 gr", "355 gr", "532 gr"]
+    assert {k: list(v) for k, v in change.iterrows()} == got_res
+    assert list(energy.loc["arrow, damping"]) == [0.573, 0.750, 0.829]
+    assert list(energy.loc["left in the limbs, no damping"]) == [0.311, 0.135, 0.066]
+    assert list(energy.loc["dissipated"]) == [0.099, 0.067, 0.051]
+    assert {k: list(v) for k, v in indep.iterrows()} == got
 
 
 def test_plot_damping_force_returns_axes():

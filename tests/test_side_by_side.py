@@ -92,3 +92,27 @@ def test_chapter_shots(sbs):
     cost = heavy.speed_fps / kl.speed_fps - 1
     assert list(np.round(-100 * cost[0], 1)) == [6.1, 2.0]
     assert list(np.round(-100 * cost[1], 1)) == [0.2, 0.3]
+
+
+def test_chapter_tables(sbs):
+    fit, stat, speed, energy = study.side_by_side_tables(sbs)
+    assert list(fit.index) == list(sbs) and list(stat.index) == list(sbs)
+    assert list(fit.loc["wide tips (1.5 in)"]) == [4417, 0.291, 0.944]
+    assert list(stat.columns) == [(q, c) for q in ("draw weight [lbf]", "stored energy [ft-lb]")
+                                  for c in ("simple", "detailed", "difference [%]")]
+    assert list(stat.loc["short (54 in)"]) == [33.96, 35.49, -4.3, 29.55, 30.18, -2.1]
+    assert list(speed.index[:2]) == [("KL", 284), ("KL", 426)]
+    assert list(speed.loc[("wide tips (1.5 in)", 284)]) == [37.46, 185.99, -79.9, 27.30, 5.48]
+    assert list(speed.loc[("wide (2.75 in riser)", 426)]) == [168.89, 159.30, 6.0, 5.54, 5.13]
+    assert list(energy.loc[("heavy tips (80 gr)", 284)]) == [0.650, 0.713, 0.270, 0.188]
+
+
+def test_the_simple_model_refuses_the_wide_tips_shot(sbs):
+    """The chapter's claim: the simple model does not report the wide-tips shot as an ordinary
+    one; it refuses it (the side-by-side study keeps it with early_exit="keep")."""
+    from bowlib.models import simple
+    from bowlib.models.lumped import ModelError
+    bow = study.side_by_side_bows()["wide tips (1.5 in)"]
+    for m in sbs["wide tips (1.5 in)"].arrow_gr:
+        with pytest.raises(ModelError, match=r"\[arrow\] mass_gr: in the simple model"):
+            simple.shoot(bow, m * u.GR)

@@ -277,6 +277,18 @@ def test_kooi_vs_simple(bow, params):
     assert s10x.arrow_speed / u.FPS == pytest.approx(181.4, abs=0.05)
     assert 100 * (s10x.arrow_speed / u.FPS / 183.6 - 1) == pytest.approx(-1.2, abs=0.05)
     assert abs(s10x.arrow_speed / u.FPS / 183.6 - 1) < 0.02
+    # the chapter's table: Kooi's and the paper's columns labelled, the difference visible
+    from bowlib.paper import kooi_vs_simple
+    tab = kooi_vs_simple.table(cmp)
+    assert list(tab.columns) == ["Kooi 1983", "simple, paper (Baugh 2011)", "simple, bowlib",
+                                 "bowlib vs paper [%]"]
+    assert list(tab.index) == ["draw weight at 28 in [lbf]", "stored energy [ft-lb]",
+                               "arrow speed [ft/s]", "efficiency [-]",
+                               "speed, 10 gr/lbf arrow [ft/s]"]
+    assert list(tab["Kooi 1983"]) == [35.08, 33.31, 172.65, 0.765, ""]
+    assert list(tab["simple, paper (Baugh 2011)"]) == [34.9, 33.86, 176.1, 0.78, 183.6]
+    assert list(tab["simple, bowlib"]) == [34.97, 33.85, 175.3, 0.776, 182.6]
+    assert list(tab["bowlib vs paper [%]"]) == [0.19, -0.03, -0.43, -0.47, -0.52]
 
 
 def test_fig9_fig10_numbers(bow, params, shot):

@@ -6,6 +6,7 @@ One module per chapter or topic; each function returns plain numbers that the ch
 * :mod:`~bowlib.paper.designs` — the paper's bows (trapezoidal limbs, circular-arc tiller) and woods;
 * :mod:`~bowlib.paper.kl_bow` — "The KL bow": statics beside Kooi's numbers;
 * :mod:`~bowlib.paper.detailed_model` — "The detailed model": the Kooi row, convergence, checks;
+* :mod:`~bowlib.paper.kooi_vs_simple` — "Kooi vs the simple model": the paper's row as a table;
 * :mod:`~bowlib.paper.experiment` — "Comparison with experiment": friction fitted to 164/150 ft/s;
 * :mod:`~bowlib.paper.design_studies` — "Design studies" (a)–(d);
 * :mod:`~bowlib.paper.summary` — the landing page's table of every paper number;

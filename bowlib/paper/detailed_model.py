@@ -22,7 +22,9 @@ from ..statics import draw_curve, letdown_curve
 __all__ = ["KOOI", "kooi_rows", "reconcile_kooi", "convergence_n", "convergence_dt",
            "option_effects", "arrow_sweep", "richardson", "string_mass_check",
            "string_mass_flexible", "damping_check", "plot_damping_force", "side_by_side_bows",
-           "side_by_side"]
+           "side_by_side", "kooi_table", "reconcile_table", "convergence_table", "option_table",
+           "arrow_sweep_table", "string_mass_tables", "flexible_table", "damping_tables",
+           "side_by_side_tables"]
 
 # Kooi's KL row as the paper quotes it: draw weight [lbf], stored energy [ft-lb], arrow speed
 # [ft/s], efficiency
@@ -581,3 +583,183 @@ def side_by_side(bows: dict[str, Bow] | None = None, gpp=(8, 12),
             limb_mass_gr=limb_mass(bow) / u.GR, M2_fraction=p.M2 / p.limb_mass,
             L20_fraction=p.static.L20 / p.static.L1)
     return out
+
+
+# --- the chapter's tables (pandas DataFrames, units in the headers) ------------------------------
+
+KOOI_LABEL = "Kooi 1983"
+_ROW_LABELS = {"draw_weight_lbf": "draw weight [lbf]", "stored_energy_ftlb": "stored energy [ft-lb]",
+               "arrow_speed_fps": "arrow speed [ft/s]", "efficiency": "efficiency [-]"}
+
+
+def kooi_table(rows: dict[str, dict]):
+    """:func:`kooi_rows` as a table: a row per quantity, a column per model (Kooi's first),
+    and the converged detailed model's difference from Kooi's [%]."""
+    import pandas as pd
+    models = {(KOOI_LABEL if name.startswith("Kooi") else f"bowlib {name}"): r
+              for name, r in rows.items()}
+    digits = {"draw_weight_lbf": 2, "stored_energy_ftlb": 2, "arrow_speed_fps": 2,
+              "efficiency": 3}
+    index = pd.Index(list(_ROW_LABELS.values()), name="KL bow")
+    # object columns: each value keeps its own rounding (a column mixes lbf, ft/s and ratios)
+    df = pd.DataFrame({m: pd.Series([round(float(r[k]), digits[k]) for k in _ROW_LABELS],
+                                    dtype=object, index=index)
+                       for m, r in models.items()})
+    conv = [r for name, r in rows.items() if "∞" in name][0]
+    df["bowlib n → ∞ vs Kooi [%]"] = [round(100.0 * (conv[k] / KOOI[k] - 1.0), 2)
+                                      for k in _ROW_LABELS]
+    return df
+
+
+def reconcile_table(rec: Reconciliation):
+    """:func:`reconcile_kooi` as a table, Kooi's row last (labelled as his)."""
+    import pandas as pd
+    rows = dict(rec.cases)
+    rows[KOOI_LABEL] = (KOOI["efficiency"], KOOI["arrow_speed_fps"], KOOI["stored_energy_ftlb"])
+    df = pd.DataFrame.from_dict(rows, orient="index",
+                                columns=["efficiency [-]", "arrow speed [ft/s]",
+                                         "stored energy [ft-lb]"])
+    df.index.name = "the KL preset, changed in one way"
+    return df.round({"efficiency [-]": 3, "arrow speed [ft/s]": 2, "stored energy [ft-lb]": 2})
+
+
+def convergence_table(conv: Convergence, kind: str = "n"):
+    """:func:`convergence_n` (``kind="n"``) or :func:`convergence_dt` (``kind="dt"``) as a
+    table: the speed, its error against the reference [%], the observed order (against the
+    previous row) and, for the time step, the energy balance error at exit."""
+    import pandas as pd
+    name = "bars per limb n" if kind == "n" else "ω_max Δt"
+    values = conv.values.astype(int) if kind == "n" else conv.values
+    digits = 3 if kind == "n" else 4
+    df = pd.DataFrame({"arrow speed [ft/s]": np.round(conv.speed_fps, digits),
+                       "error [%]": np.round(100.0 * conv.error, digits),
+                       "observed order": [""] + [f"{o:.2f}" for o in conv.order]},
+                      index=pd.Index(values, name=name))
+    if kind == "dt":
+        df["energy error [-]"] = [f"{e:.1e}" for e in conv.energy_error]
+    return df
+
+
+def option_table(opts: dict[str, dict]):
+    """:func:`option_effects` as a table."""
+    import pandas as pd
+    cols = dict(_ROW_LABELS, loop_loss="loop loss [-]", dissipated="dissipated [-]")
+    df = pd.DataFrame.from_dict(opts, orient="index")[list(cols)].rename(columns=cols)
+    df.index.name = "KL bow with"
+    return df.round({"draw weight [lbf]": 2, "stored energy [ft-lb]": 2,
+                     "arrow speed [ft/s]": 2, "efficiency [-]": 3, "loop loss [-]": 3,
+                     "dissipated [-]": 3})
+
+
+def arrow_sweep_table(sw: dict):
+    """:func:`arrow_sweep` as a table."""
+    import pandas as pd
+    df = pd.DataFrame({"arrow speed [ft/s]": sw["speed_fps"], "efficiency [-]": sw["efficiency"],
+                       "virtual mass K [gr]": sw["virtual_mass_gr"]},
+                      index=pd.Index(sw["arrow_gr"].astype(int), name="arrow [gr]"))
+    df = df.round({"arrow speed [ft/s]": 2, "efficiency [-]": 3, "virtual mass K [gr]": 0})
+    return df.astype({"virtual mass K [gr]": int})
+
+
+def string_mass_tables(sm: StringMassCheck):
+    """:func:`string_mass_check` as two tables: the speed changes [%], and the energies (the
+    efficiency with and without a third of the extra string on the arrow, the string's kinetic
+    energy against the arrow's, what it would be with the tips at rest, the energy left in the
+    limbs)."""
+    import pandas as pd
+    idx = pd.Index(np.round(sm.arrow_gr).astype(int), name="arrow [gr]")
+    third = sm.extra_gr / 3.0
+    speeds = pd.DataFrame({
+        "arrow speed [ft/s]": sm.speed_fps,
+        f"+{sm.extra_gr:.0f} gr string [%]": 100.0 * sm.string_change,
+        f"+{third:.0f} gr arrow [%]": 100.0 * sm.third_on_arrow,
+        f"+{third:.0f} gr arrow, constant K [%]": 100.0 * sm.constant_K}, index=idx).round(2)
+    energies = pd.DataFrame({
+        "efficiency [-]": sm.efficiency,
+        f"efficiency, +{third:.0f} gr arrow [-]": sm.efficiency_third,
+        "string KE / arrow KE [-]": sm.string_share,
+        "(m_s/3)/m, tips at rest [-]": sm.tips_at_rest_share,
+        "left in the limbs [-]": sm.limb_share}, index=idx).round(3)
+    return speeds, energies
+
+
+def flexible_table(fl: FlexibleString):
+    """:func:`string_mass_flexible` as a table: a row per arrow and string model, a column per
+    string mass [ft/s], and the fitted change per 100 gr of string [%]."""
+    import pandas as pd
+    rows, index = [], []
+    for i, m in enumerate(fl.arrow_gr):
+        for label, v, slope in (("straight", fl.straight_fps, fl.straight_slope),
+                                ("flexible", fl.flexible_fps, fl.flexible_slope)):
+            rows.append(list(v[i]) + [100.0 * slope[i]])
+            index.append((int(round(m)), label))
+    cols = [f"{s:.0f} gr string [ft/s]" for s in fl.string_gr] + ["per 100 gr [%]"]
+    return pd.DataFrame(rows, columns=cols,
+                        index=pd.MultiIndex.from_tuples(index, names=["arrow [gr]", "string"])
+                        ).round(2)
+
+
+def damping_tables(dc: DampingCheck):
+    """:func:`damping_check` as three tables: the speed change by the damping at each
+    resolution [%]; the energies at exit (fractions of the stored energy); and the independent
+    check with a massless string [%]."""
+    import pandas as pd
+    arrows = [f"{m:.0f} gr" for m in dc.arrow_gr]
+    change = pd.DataFrame({k: 100.0 * v for k, v in dc.resolution.items()},
+                          index=pd.Index(arrows, name="speed change by damping [%]")).T
+    change.index.name = "resolution"
+    energy = pd.DataFrame({
+        "dissipated": dc.dissipated,
+        "arrow, no damping": dc.arrow[0], "arrow, damping": dc.arrow[1],
+        "left in the limbs, no damping": dc.limbs[0], "left in the limbs, damping": dc.limbs[1]},
+        index=pd.Index(arrows, name="energy at exit / stored energy [-]")).T
+    energy.index.name = "energy"
+    indep = pd.DataFrame({k: 100.0 * v for k, v in dc.independent.items()},
+                         index=pd.Index([f"{m:.0f} gr" for m in dc.independent_arrow_gr],
+                                        name="speed change by damping [%]")).T
+    indep.index.name = "massless string, solver and damping law"
+    return change.round(2), energy.round(3), indep.round(2)
+
+
+def side_by_side_tables(sbs: dict[str, SideBySide]):
+    """:func:`side_by_side` as four tables: the fitted simple model; the statics (draw weight
+    and stored energy of both models, with the difference [%]); the arrow speeds and exit
+    positions; the efficiencies and the energy left in the limbs."""
+    import pandas as pd
+    fit, stat, speed, energy = {}, {}, {}, {}
+    for name, r in sbs.items():
+        fit[name] = {"limb [gr]": r.limb_mass_gr, "M2 / limb [-]": r.M2_fraction,
+                     "L20 / L1 [-]": r.L20_fraction}
+        w, e = r.draw_weight_lbf, r.stored_energy_ftlb
+        stat[name] = {("draw weight [lbf]", "simple"): w[0],
+                      ("draw weight [lbf]", "detailed"): w[1],
+                      ("draw weight [lbf]", "difference [%]"): 100 * r.difference("draw_weight_lbf"),
+                      ("stored energy [ft-lb]", "simple"): e[0],
+                      ("stored energy [ft-lb]", "detailed"): e[1],
+                      ("stored energy [ft-lb]", "difference [%]"):
+                          100 * r.difference("stored_energy_ftlb")}
+        dv = r.difference("speed_fps")
+        for j, m in enumerate(r.arrow_gr):
+            key = (name, int(round(m)))
+            speed[key] = {("arrow speed [ft/s]", "simple"): r.speed_fps[0, j],
+                          ("arrow speed [ft/s]", "detailed"): r.speed_fps[1, j],
+                          ("arrow speed [ft/s]", "difference [%]"): 100 * dv[j],
+                          ("exit position [in]", "simple"): r.exit_in[0, j],
+                          ("exit position [in]", "detailed"): r.exit_in[1, j]}
+            energy[key] = {("efficiency [-]", "simple"): r.efficiency[0, j],
+                           ("efficiency [-]", "detailed"): r.efficiency[1, j],
+                           ("left in the limbs [-]", "simple"): r.limbs[0, j],
+                           ("left in the limbs [-]", "detailed"): r.limbs[1, j]}
+    fit = pd.DataFrame.from_dict(fit, orient="index").round(
+        {"limb [gr]": 0, "M2 / limb [-]": 3, "L20 / L1 [-]": 3}).astype({"limb [gr]": int})
+    stat = pd.DataFrame.from_dict(stat, orient="index").round(2)
+    stat[[("draw weight [lbf]", "difference [%]"), ("stored energy [ft-lb]", "difference [%]")]] = \
+        stat[[("draw weight [lbf]", "difference [%]"), ("stored energy [ft-lb]", "difference [%]")]].round(1)
+    for df in (fit, stat):
+        df.index.name = "bow"
+    speed = pd.DataFrame.from_dict(speed, orient="index")
+    energy = pd.DataFrame.from_dict(energy, orient="index").round(3)
+    speed.index.names = energy.index.names = ["bow", "arrow [gr]"]
+    speed = speed.round(2)
+    speed[("arrow speed [ft/s]", "difference [%]")] = speed[("arrow speed [ft/s]", "difference [%]")].round(1)
+    return fit, stat, speed, energy
