@@ -83,6 +83,32 @@ def test_energy_at_exit(exp):
         assert sum(s.energy_balance.values()) == pytest.approx(s.stored_energy, rel=2e-3)
 
 
+def test_chapter_tables(exp):
+    """The chapter's tables hold the numbers above, the paper's in their own columns."""
+    t = experiment.lossless_table(exp)
+    assert list(t.index) == ["detailed, n = 16", "detailed, n → ∞", "simple"]
+    assert list(t.columns) == ["arrow [gr]", "draw weight [lbf]", "speed [ft/s]",
+                               "paper (Baugh 2011) [ft/s]", "vs paper [%]"]
+    assert list(t["speed [ft/s]"]) == [183.5, 183.8, 182.6]
+    assert list(t["arrow [gr]"]) == [355.0, "", 349.7]
+    assert list(t["paper (Baugh 2011) [ft/s]"]) == [183.6] * 3
+    assert list(t["vs paper [%]"]) == [-0.07, 0.12, -0.52]
+    f = experiment.friction_table(exp)
+    assert list(f.index) == ["expert bowyer", "less skilled bowyers"]
+    assert f.to_dict("list") == {"measured, paper (Baugh 2011) [ft/s]": [164.0, 150.0],
+                                 "hysteresis H [-]": [0.201, 0.331],
+                                 "damping ζ [-]": [0.323, 0.548],
+                                 "1 − (v/v₀)² [-]": [0.201, 0.332]}
+    e = experiment.energy_table(exp)
+    assert list(e.columns) == ["arrow", "string", "limb KE", "potential", "friction"]
+    assert e.values.tolist() == [[0.780, 0.085, 0.088, 0.047, 0.0],
+                                 [0.623, 0.068, 0.071, 0.041, 0.197],
+                                 [0.623, 0.065, 0.029, 0.001, 0.282],
+                                 [0.521, 0.057, 0.059, 0.038, 0.324],
+                                 [0.521, 0.053, 0.013, 0.000, 0.413]]
+    assert list(e.index)[1:3] == [("expert bowyer", "hysteresis"), ("expert bowyer", "damping")]
+
+
 def test_friction_curves_fall(exp):
     for c in exp.curves.values():
         assert np.all(np.diff(c.speed) < 0)
@@ -168,6 +194,24 @@ def test_lengths_table(lengths):
     for r in A:
         assert (r["brace_in"], r["string_gr"], r["arrow_gr"], r["riser_in"]) == \
             pytest.approx((6.0, 105.0, 400.0, 8.0))
+    # the chapter's tables: the same numbers, the paper's in their own columns
+    statics, energy, speed = design_studies.lengths_tables(A)
+    paper = design_studies.PAPER_LABEL
+    assert list(statics.index) == [(72.0, 1.5), (60.0, 2.5), (54.0, 3.0)]
+    t = "thickness at riser [in]"
+    assert list(statics[(t, "exact statics")]) == [0.632, 0.414, 0.331]
+    assert list(statics[(t, "simple model")]) == [0.6347, 0.4180, 0.3351]
+    assert list(statics[(t, paper)]) == [0.635, 0.418, 0.335]
+    assert list(statics[(t, "diff. [%]")]) == [-0.5, -0.8, -1.2]
+    assert list(statics[("strain at full draw [-]", paper)]) == [0.0085, 0.0088, 0.0093]
+    e = "stored energy [ft-lb]"
+    assert list(energy[(e, "simple model at 40 lb")]) == [38.3, 36.1, 34.2]
+    assert list(energy[(e, paper)]) == [35.9, 36.1, 34.1]
+    v = "arrow speed [ft/s]"
+    assert list(speed[(v, "detailed")]) == [176.8, 177.9, 176.9]
+    assert list(speed[(v, paper)]) == [178.5, 178.3, 175.6]
+    assert list(speed[(v, "simple diff. [%]")]) == [2.6, 2.3, 2.1]
+    assert list(speed[("efficiency [-]", "detailed")]) == [0.732, 0.791, 0.833]
 
 
 def test_simple_thickness_is_exact(lengths):
@@ -235,6 +279,20 @@ def test_widths_tables(hickory, variant, table):
     for key, (k, want) in table.items():
         assert rounded(rows, key, k) == want, key
     assert [r["paper_relative_strain"] for r in rows] == [1.0, 0.909, 0.827]
+    statics, speed = design_studies.widths_tables({variant: rows})
+    assert list(statics.index) == [(variant, 1.5), (variant, 2.0), (variant, 2.5)]
+    s = "strain / strain at 1.5 in [-]"
+    for key, col in (("thickness_in", ("thickness at riser [in]", "bowlib")),
+                     ("relative_strain", (s, "largest")),
+                     ("relative_riser_strain", (s, "at riser")),
+                     ("speed_detailed_fps", ("arrow speed [ft/s]", "detailed")),
+                     ("speed_simple_fps", ("arrow speed [ft/s]", "simple"))):
+        frame = speed if col[0] == "arrow speed [ft/s]" else statics
+        if key in table:
+            assert list(frame[col]) == table[key][1], key
+    assert list(statics[(s, design_studies.PAPER_LABEL)]) == [1.0, 0.909, 0.827]
+    assert list(speed[("arrow speed [ft/s]", design_studies.PAPER_LABEL)]) == [181.0, 178.3,
+                                                                              176.4]
     assert [r["paper_thickness_in"] for r in rows] == [0.503, 0.457, 0.416]
     # the riser strain falls exactly as the thickness (the circular-arc estimate)
     for r in rows:
@@ -269,6 +327,16 @@ def test_tips_table():
     assert rounded(C, "M2_gr", 0)[-1] == 883
     assert rounded(C, "L20_fraction", 2)[-1] == 0.92
     assert rounded(C, "tip_thickness_in", 3)[4] == 0.158
+    speed, design = design_studies.tips_tables(C)
+    assert list(speed.index) == [(r["tip_width_in"], r["tiller"]) for r in C]
+    v = "arrow speed [ft/s]"
+    assert list(speed[(v, "detailed")]) == [181.9, 184.5, 176.8, 181.8, 172.3, 179.8]
+    assert list(speed[(v, design_studies.PAPER_LABEL)]) == [181.6, 184.3, 178.6, 173.6, 179.6,
+                                                            164.3]
+    assert list(speed[(v, "detailed diff. [%]")]) == [0.1, 0.1, -1.0, 4.7, -4.1, 9.4]
+    assert list(design[("design", "outer third [gr]")]) == [431, 518, 546, 732, 649, 940]
+    assert list(design[("limb KE at exit / stored [-]", "simple")]) == [0.083, 0.079, 0.107,
+                                                                       0.162, 0.128, 0.243]
 
 
 def test_tip_floor():
@@ -319,6 +387,21 @@ def test_modern_table():
     assert rounded(D, "speed_h1pct_fps", 1) == [187.1, 186.8, 187.3, 186.1, 180.0, 174.5, 188.7,
                                                 190.8, 190.0, 191.6, 187.9, 184.6, 190.1, 192.8]
     assert round(D[5]["efficiency_lossless"], 2) == 0.64
+    design, lossless, friction = design_studies.modern_tables(D)
+    assert list(lossless.index) == [(r["material"], r["variant"]) for r in D]
+    v = "arrow speed [ft/s]"
+    assert list(lossless[(v, "detailed, lossless")]) == rounded(D, "speed_lossless_fps", 1)
+    assert list(lossless[(v, "simple")]) == ["", "", "", 191.9, "", "", "",
+                                             "", "", "", 185.9, "", "", ""]
+    assert list(lossless[(v, "measured, " + design_studies.PAPER_LABEL)]) == [190.0] * 7 + \
+        [192.2] * 7
+    assert list(design[("design", "limb [gr]")])[:2] == [2830, 2862]
+    assert list(design[("design", "stored energy [ft-lb]")]) == rounded(D, "stored_energy_ftlb", 1)
+    need = "to shoot the measured speed"
+    assert list(friction[(need, "H needed [-]")]) == ["none"] * 9 + ["0.0037"] + ["none"] * 3 \
+        + ["0.0162"]
+    assert list(friction[(v, "with H = 0.201")]) == rounded(D, "speed_wood_friction_fps", 1)
+    assert list(friction[(v, "with H = 0.01")]) == rounded(D, "speed_h1pct_fps", 1)
     # each bow draws its weight and has the reflex asked for
     for r in D[:3]:
         b = design_studies.modern_design("glass/epoxy", 50.5, 457, reflex_in=r["reflex_in"])
@@ -364,6 +447,11 @@ def test_cached_checks_as_printed():
                           round(sw[w], 1), round(min(sw), 1), round(max(sw), 1),
                           r["paper_speed_fps"])
     assert got == CACHED
+    det, sim = design_studies.checks_tables(data)
+    assert list(det.index) == list(CACHED) == list(sim.index)
+    for name, (ns, conv, ms, w05, lo, hi, paper) in CACHED.items():
+        assert list(det.loc[name]) == ns + [conv, ms, paper]
+        assert list(sim.loc[name]) == [w05, lo, hi, paper]
 
 
 def test_cached_checks_are_current():

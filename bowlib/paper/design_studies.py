@@ -35,6 +35,7 @@ __all__ = [
     "hickory_reproduction", "study_tips", "tip_floor_sensitivity", "MODERN_DESIGN",
     "MODERN_VARIANTS", "modern_design", "study_modern", "CHECK_DESIGNS", "design_checks",
     "DESIGN_CHECKS_FILE", "DESIGN_CHECKS_COMMAND", "load_design_checks", "plot_study_speeds",
+    "lengths_tables", "widths_tables", "tips_tables", "modern_tables", "checks_tables",
 ]
 
 N = d.DEFAULT_N       # bars per limb of every detailed shot here
@@ -507,3 +508,141 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 if __name__ == "__main__":
     raise SystemExit(main())
+
+
+# --- the chapter's tables (pandas DataFrames, units in the headers) ------------------------------
+
+PAPER_LABEL = "paper (Baugh 2011)"
+DIFF = "diff. [%]"
+
+
+def _table(rows: Sequence[dict], index: Sequence[tuple[str, str]],
+           columns: Sequence[tuple[tuple[str, str], str, int]]):
+    """A DataFrame from study rows: ``index`` is (row key, label) per index level; ``columns``
+    is ((group, column), row key, decimals) per column, grouped under a spanning header."""
+    import pandas as pd
+    idx = pd.MultiIndex.from_tuples([tuple(r[k] for k, _ in index) for r in rows],
+                                    names=[label for _, label in index])
+    data = {head: [r[key] for r in rows] for head, key, _ in columns}
+    df = pd.DataFrame(data, index=idx)
+    df.columns = pd.MultiIndex.from_tuples([head for head, _, _ in columns])
+    return df.round({head: k for head, _, k in columns})
+
+
+def lengths_tables(rows: Sequence[dict]):
+    """Study (a) as three tables: thickness and strain; stored energy; arrow speed and
+    efficiency — bowlib's models beside the paper's values, with the differences [%]."""
+    index = [("length_in", "length [in]"), ("riser_width_in", "riser width [in]")]
+    t, s, e = "thickness at riser [in]", "strain at full draw [-]", "stored energy [ft-lb]"
+    v, eta = "arrow speed [ft/s]", "efficiency [-]"
+    statics = _table(rows, index, [
+        ((t, "exact statics"), "thickness_in", 3), ((t, "simple model"), "thickness_simple_in", 4),
+        ((t, PAPER_LABEL), "paper_thickness_in", 3), ((t, DIFF), "diff_thickness_pct", 1),
+        ((s, "bowlib"), "strain", 4), ((s, PAPER_LABEL), "paper_strain", 4),
+        ((s, DIFF), "diff_strain_pct", 1)])
+    energy = _table(rows, index, [
+        ((e, "exact statics"), "stored_energy_ftlb", 1),
+        ((e, "simple model at 40 lb"), "stored_energy_simple40_ftlb", 1),
+        ((e, PAPER_LABEL), "paper_stored_energy_ftlb", 1), ((e, DIFF), "diff_energy_pct", 1)])
+    speed = _table(rows, index, [
+        ((v, "detailed"), "speed_detailed_fps", 1), ((v, "simple"), "speed_simple_fps", 1),
+        ((v, PAPER_LABEL), "paper_speed_fps", 1),
+        ((v, "detailed " + DIFF), "diff_speed_detailed_pct", 1),
+        ((v, "simple " + DIFF), "diff_speed_simple_pct", 1),
+        ((eta, "detailed"), "efficiency_detailed", 3), ((eta, "simple"), "efficiency_simple", 3)])
+    return statics, energy, speed
+
+
+def widths_tables(variants: dict[str, Sequence[dict]]):
+    """Study (b) as two tables, a block of rows per variant (``{label: study_widths(...)}``):
+    thickness and relative strain (largest, at the riser, the paper's); arrow speeds."""
+    rows = [dict(r, variant=label) for label, rs in variants.items() for r in rs]
+    index = [("variant", "hickory bow"), ("riser_width_in", "riser width [in]")]
+    t, s, v = "thickness at riser [in]", "strain / strain at 1.5 in [-]", "arrow speed [ft/s]"
+    statics = _table(rows, index, [
+        ((t, "bowlib"), "thickness_in", 3), ((t, PAPER_LABEL), "paper_thickness_in", 3),
+        ((t, DIFF), "diff_thickness_pct", 1),
+        ((s, "largest"), "relative_strain", 3), ((s, "at riser"), "relative_riser_strain", 3),
+        ((s, PAPER_LABEL), "paper_relative_strain", 3)])
+    speed = _table(rows, index, [
+        ((v, "detailed"), "speed_detailed_fps", 1), ((v, "simple"), "speed_simple_fps", 1),
+        ((v, PAPER_LABEL), "paper_speed_fps", 1),
+        ((v, "detailed " + DIFF), "diff_speed_detailed_pct", 1),
+        ((v, "simple " + DIFF), "diff_speed_simple_pct", 1)])
+    return statics, speed
+
+
+def tips_tables(rows: Sequence[dict]):
+    """Study (c) as two tables: arrow speeds beside the paper's; the design (riser thickness,
+    strain, mass of the outer third of the limb) and the limb's kinetic energy at exit."""
+    index = [("tip_width_in", "tip width [in]"), ("tiller", "tiller")]
+    v, dsg, ke = "arrow speed [ft/s]", "design", "limb KE at exit / stored [-]"
+    speed = _table(rows, index, [
+        ((v, "detailed"), "speed_detailed_fps", 1), ((v, "simple"), "speed_simple_fps", 1),
+        ((v, PAPER_LABEL), "paper_speed_fps", 1),
+        ((v, "detailed " + DIFF), "diff_speed_detailed_pct", 1),
+        ((v, "simple " + DIFF), "diff_speed_simple_pct", 1)])
+    design = _table(rows, index, [
+        ((dsg, "riser thickness [in]"), "thickness_in", 3), ((dsg, "strain [-]"), "strain", 4),
+        ((dsg, "outer third [gr]"), "outer_mass_gr", 0),
+        ((ke, "detailed"), "limb_kinetic_detailed", 3), ((ke, "simple"), "limb_kinetic_simple", 3)])
+    design[(dsg, "outer third [gr]")] = design[(dsg, "outer third [gr]")].astype(int)
+    return speed, design
+
+
+def modern_tables(rows: Sequence[dict]):
+    """Study (d) as three tables, a block of rows per material: each variant's design (strain,
+    stored energy, limb mass); its lossless speed beside the measured one (the paper's); the
+    friction H it needs, the stored energy it would need without friction, and its speed with
+    the wood bow's H and with 1 %."""
+    import pandas as pd
+    index = [("material", "material"), ("variant", "variant")]
+    design = _table(rows, index, [
+        (("design", "strain [-]"), "strain", 4),
+        (("design", "stored energy [ft-lb]"), "stored_energy_ftlb", 1),
+        (("design", "limb [gr]"), "limb_mass_gr", 0)])
+    design[("design", "limb [gr]")] = design[("design", "limb [gr]")].astype(int)
+    lossless = _table(rows, index, [
+        (("arrow speed [ft/s]", "detailed, lossless"), "speed_lossless_fps", 1),
+        (("arrow speed [ft/s]", "simple"), "speed_simple_fps", 1),
+        (("arrow speed [ft/s]", "measured, " + PAPER_LABEL), "paper_speed_fps", 1),
+        (("arrow speed [ft/s]", "lossless " + DIFF), "diff_lossless_pct", 1)])
+    simple_v = lossless[("arrow speed [ft/s]", "simple")]
+    lossless[("arrow speed [ft/s]", "simple")] = pd.Series(
+        [("" if math.isnan(x) else x) for x in simple_v], index=lossless.index, dtype=object)
+    wood_h = rows[0]["wood_hysteresis"]
+    friction = _table(rows, index, [
+        (("to shoot the measured speed", "energy needed, lossless [ft-lb]"),
+         "energy_needed_ftlb", 1),
+        (("arrow speed [ft/s]", f"with H = {wood_h:.3f}"), "speed_wood_friction_fps", 1),
+        (("arrow speed [ft/s]", "with H = 0.01"), "speed_h1pct_fps", 1)])
+    needed = [f"{r['hysteresis_needed']:.4f}" if r["reachable"] else "none" for r in rows]
+    friction.insert(0, ("to shoot the measured speed", "H needed [-]"), needed)
+    return design, lossless, friction
+
+
+def checks_tables(checks: dict):
+    """The cached checks (:func:`load_design_checks`) as two tables: the detailed model's
+    speed against the bars and converged, and the mass–spring solver's; the simple model's
+    speed with the default fit window and the range over all windows — each beside the
+    paper's speed."""
+    import pandas as pd
+    ns, windows = checks["ns"], checks["windows"]
+    w0 = windows.index(0.5)
+    names = [r["name"] for r in checks["designs"]]
+    v = "arrow speed [ft/s]"
+    det = pd.DataFrame(
+        [r["speed_n_fps"] + [r["speed_converged_fps"], r["mass_spring_fps"], r["paper_speed_fps"]]
+         for r in checks["designs"]],
+        index=pd.Index(names, name="design"),
+        columns=pd.MultiIndex.from_tuples(
+            [(v, f"detailed, n = {n}") for n in ns]
+            + [(v, "detailed, n → ∞"), (v, "mass-spring, n = 16"), (v, PAPER_LABEL)]))
+    sim = pd.DataFrame(
+        [[r["simple_window_fps"][w0], min(r["simple_window_fps"]), max(r["simple_window_fps"]),
+          r["paper_speed_fps"]] for r in checks["designs"]],
+        index=pd.Index(names, name="design"),
+        columns=pd.MultiIndex.from_tuples(
+            [(v, "simple, 0.5 T1 (default)"), (v, "simple, slowest window"),
+             (v, "simple, fastest window"), (v, PAPER_LABEL)]))
+    return det.round(1), sim.round(1)

@@ -34,7 +34,8 @@ from ..statics import draw_curve
 
 __all__ = ["PAPER_EXPERIMENT", "FRICTION_KINDS", "FrictionFit", "FrictionCurve", "with_friction",
            "friction_curve", "fit_friction", "energy_deficit", "Experiment", "experiment",
-           "LimbStrain", "limb_strain", "plot_friction_fit"]
+           "LimbStrain", "limb_strain", "plot_friction_fit", "lossless_table", "friction_table",
+           "energy_table"]
 
 N = d.DEFAULT_N       # bars per limb of every detailed shot here
 
@@ -338,3 +339,67 @@ def plot_friction_fit(curve: FrictionCurve, fits: Sequence[FrictionFit] = (),
     ax.set_ylabel("arrow speed [ft/s]")
     ax.legend(fontsize=8)
     return ax
+
+
+# --- the chapter's tables (pandas DataFrames, units in the headers) ------------------------------
+
+PAPER_LABEL = "paper (Baugh 2011)"
+FIT_LABELS = {"expert": "expert bowyer", "less_skilled": "less skilled bowyers"}
+
+
+def lossless_table(exp: Experiment):
+    """The lossless KL bow at 10 gr per lbf of each model's own draw weight: arrow, draw
+    weight and speed of bowlib's models, the paper's 183.6 ft/s in its own column and the
+    difference from it [%] (the converged row has the speed only)."""
+    import pandas as pd
+    det, sim = exp.detailed, exp.simple
+    paper = PAPER_EXPERIMENT["lossless_10gpp_fps"]
+    rows = {f"detailed, n = {N}": (det.arrow_mass / u.GR, det.draw_weight / u.LBF,
+                                   det.arrow_speed / u.FPS),
+            "detailed, n → ∞": (math.nan, math.nan, exp.detailed_converged_fps),
+            "simple": (sim.arrow_mass / u.GR, sim.draw_weight / u.LBF, sim.arrow_speed / u.FPS)}
+    df = pd.DataFrame.from_dict(rows, orient="index",
+                                columns=["arrow [gr]", "draw weight [lbf]", "speed [ft/s]"])
+    df[f"{PAPER_LABEL} [ft/s]"] = paper
+    df["vs paper [%]"] = 100.0 * (df["speed [ft/s]"] / paper - 1.0)
+    df.index.name = "bowlib model, no friction"
+    df = df.round({"arrow [gr]": 1, "draw weight [lbf]": 2, "speed [ft/s]": 1,
+                   "vs paper [%]": 2})
+    return df.astype({"arrow [gr]": object, "draw weight [lbf]": object}).fillna("")
+
+
+def friction_table(exp: Experiment):
+    """The friction that gives each measured speed: the paper's speeds (from TBB 4), the fitted
+    H and zeta, and the model-free estimate 1 − (v/v0)² [-]."""
+    import pandas as pd
+    rows = {}
+    for key, label in FIT_LABELS.items():
+        fh, fz = exp.fits[key]["hysteresis"], exp.fits[key]["damping"]
+        rows[label] = {f"measured, {PAPER_LABEL} [ft/s]": fh.target / u.FPS,
+                       "hysteresis H [-]": fh.value, "damping ζ [-]": fz.value,
+                       "1 − (v/v₀)² [-]": energy_deficit(exp.detailed.arrow_speed, fh.target)}
+    df = pd.DataFrame.from_dict(rows, orient="index")
+    df.index.name = "bow"
+    return df.round({f"measured, {PAPER_LABEL} [ft/s]": 1, "hysteresis H [-]": 3,
+                     "damping ζ [-]": 3, "1 − (v/v₀)² [-]": 3})
+
+
+ENERGY_COLUMNS = {"arrow": "arrow", "string_kinetic": "string", "limb_kinetic": "limb KE",
+                  "potential": "potential", "dissipated": "friction"}
+
+
+def energy_table(exp: Experiment):
+    """Where the energy is at arrow exit, fractions of the stored energy [-]: the lossless
+    shot and each fit (its arrow column is the efficiency, its friction column the energy
+    lost by exit, drawing included)."""
+    import pandas as pd
+    cases = {("lossless", ""): exp.detailed}
+    for key, label in FIT_LABELS.items():
+        for kind in FRICTION_KINDS:
+            cases[(label, kind)] = exp.fits[key][kind].shot
+    rows = {c: {v: s.energy_balance[k] / s.stored_energy for k, v in ENERGY_COLUMNS.items()}
+            for c, s in cases.items()}
+    df = pd.DataFrame.from_dict(rows, orient="index")
+    df.index.names = ["bow", "friction"]
+    df.columns.name = "at exit / stored energy [-]"
+    return df.round(3)
