@@ -1,7 +1,9 @@
 """The reproduction of the paper "Bow and Arrow Efficiency" and the book's other chapters.
 
-One module per chapter or topic; each function returns plain numbers that the chapter prints and
-``tests/`` asserts, with the paper's own values beside ours, labelled as the paper's:
+One module per chapter or topic; each function returns plain numbers that the chapter shows and
+``tests/`` asserts, with the paper's own values beside ours, labelled as the paper's; the
+``*_table``/``*_tables`` functions turn them into the chapters' tables (pandas DataFrames with
+units in the headers):
 
 * :mod:`~bowlib.paper.designs` — the paper's bows (trapezoidal limbs, circular-arc tiller) and woods;
 * :mod:`~bowlib.paper.kl_bow` — "The KL bow": statics beside Kooi's numbers;

@@ -364,7 +364,7 @@ def study_modern(wood_hysteresis: float | None = None, variants=MODERN_VARIANTS,
     (the simple model only without reflex: it assumes straight unstrung limbs), the friction H
     that would match the measured speed (or that none can), and the speed with the wood bow's H
     (``wood_hysteresis``; default the expert bow's fitted H, :func:`experiment`) and with 1 %
-    (the literature's bound for glass/carbon)."""
+    (a loss far below any wood bow's)."""
     if wood_hysteresis is None:
         kl = preset("kl")
         m10 = 10.0 * draw_curve(kl, n=n, points=d.CURVE_POINTS).draw_weight / u.LBF * u.GR
