@@ -11,6 +11,7 @@ published values beside ours, labelled with whose they are (Baugh 2011, Kooi 198
 * :mod:`~bowlib.paper.six_joint_chain` — "The six-joint chain": springs, masses, convergence;
 * :mod:`~bowlib.paper.simple_model` — "The simple model": matching, statics, shot, fit window;
 * :mod:`~bowlib.paper.detailed_model` — "The detailed model": the Kooi row, convergence, checks;
+* :mod:`~bowlib.paper.kooi_vs_simple` — "Kooi vs the simple model": the paper's row as a table;
 * :mod:`~bowlib.paper.experiment` — "Comparison with experiment": friction fitted to 164/150 ft/s;
 * :mod:`~bowlib.paper.design_studies` — "Design studies" (a)–(d);
 * :mod:`~bowlib.paper.summary` — the landing page's table of every published number;
