@@ -10,12 +10,26 @@ execute:
   allow_errors: false
   stderr_output: error
 
+# Citations: book/references.bib, listed in the chapter book/bibliography.md
+bibtex_bibfiles: [book/references.bib]
+bibtex_reference_style: author_year
+
 sphinx:
+  # MathJax 3 is served from the built book (_static/mathjax/, copied there from the pip package
+  # sphinx-mathjax-offline): no formula needs a network connection.
+  extra_extensions: [sphinx.ext.mathjax, sphinx-mathjax-offline]
   config:
     html_show_copyright: false
     suppress_warnings: ["mystnb.unknown_mime_type"]
     nb_merge_streams: true
     nb_render_markdown_format: myst
+    mathjax_path: mathjax/tex-chtml.js
+    # no ipywidgets JavaScript from a CDN: the explorer's static page shows figures, not widgets
+    nb_ipywidgets_js: {}
+    bibtex_default_style: plain
+    # book/_static/book.css: outputs that fit their column (wrapping text, compact tables)
+    html_static_path: [book/_static]
+    html_css_files: [book.css]
 
 parse:
   myst_enable_extensions: [dollarmath, amsmath]
