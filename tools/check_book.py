@@ -1,4 +1,4 @@
-"""Check the built book as a reader sees it, in headless Chromium with no network.
+r"""Check the built book as a reader sees it, in headless Chromium with no network.
 
     jupyter-book build -W -n --keep-going .  &&  python tools/check_book.py [--out DIR] [--json FILE]
 
@@ -186,8 +186,13 @@ PROBE = r"""((unfolded) => {
   const colLeft = ar.left + parseFloat(cs.paddingLeft) + parseFloat(cs.borderLeftWidth);
   const colRight = ar.right - parseFloat(cs.paddingRight) - parseFloat(cs.borderRightWidth);
   const column = Math.round(colRight - colLeft);
+  // what the reader sees: laid out, not hidden, not inside a closed <details> (folded code)
   const visible = el => { const r = el.getBoundingClientRect();
-    return r.width > 0 && r.height > 0 && getComputedStyle(el).visibility !== 'hidden'; };
+    if (!(r.width > 0 && r.height > 0)) return false;
+    if (el.closest('details:not([open])') && !(el.tagName === 'SUMMARY'
+        || el.closest('summary'))) return false;
+    return el.checkVisibility ? el.checkVisibility({visibilityProperty: true})
+        : getComputedStyle(el).visibility !== 'hidden'; };
   const headings = Array.from(article.querySelectorAll('h1, h2, h3, h4'));
   const section = el => { let s = '';
     for (const h of headings) {
@@ -350,6 +355,8 @@ class Browser:
              "--no-first-run", "--disable-background-networking", "--disable-component-update",
              "--disable-sync", "--allow-file-access-from-files", "--hide-scrollbars",
              "--force-device-scale-factor=1", f"--user-data-dir={self.profile}",
+             # a reader with no network: no host name resolves (nothing leaves the machine)
+             "--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE localhost",
              "--remote-debugging-address=127.0.0.1", "--remote-debugging-port=0", "about:blank"],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         try:
