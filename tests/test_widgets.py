@@ -1,13 +1,20 @@
-"""The explorer: its designs, its figure (the book's first state), the live widget."""
+"""The explorer: its designs, its figure (the book's static page), the live widget.
+
+The widget is tested the way ipywidgets tests its own widgets: ``setup_test_comm()`` gives every
+widget a ``DummyComm`` that records what the kernel sends to the front end, and a front end's
+message (a slider released at a new value) is handed to the widget's ``_handle_msg``.
+"""
 
 import dataclasses
+import io
 
 import pytest
 
 from bowlib import units as u
 from bowlib.models import detailed
 from bowlib.statics import draw_curve
-from bowlib.paper.explorer import ExplorerState, explorer, explorer_bow, explorer_figure
+from bowlib.paper.explorer import (FIGSIZE, ExplorerState, explorer, explorer_bow,
+                                   explorer_figure, explorer_numbers)
 
 
 def test_first_state_numbers():
@@ -20,6 +27,11 @@ def test_first_state_numbers():
     assert round(100 * curve.full_draw_strain, 2) == 0.84
     assert round(shot.arrow_speed / u.FPS, 1) == pytest.approx(176.8, abs=0.05)
     assert round(shot.efficiency, 3) == pytest.approx(0.732, abs=0.0005)
+    n = explorer_numbers(ExplorerState())
+    assert (n["riser_thickness_in"], n["draw_weight_lbf"], n["stored_energy_ftlb"],
+            n["max_strain_pct"], n["arrow_gr"]) == (0.632, 40.0, 38.02, 0.84, 400)
+    assert n["speed_fps"] == pytest.approx(176.8, abs=0.05)
+    assert n["efficiency"] == pytest.approx(0.732, abs=0.0005)
 
 
 def test_thickness_target_and_constant_tiller():
@@ -38,26 +50,112 @@ def test_hysteresis_slider_lowers_speed():
     assert detailed.shoot(lossy).arrow_speed < detailed.shoot(base).arrow_speed
 
 
-def test_figure_shows_a_bad_design_in_words():
+def test_figure_fits_the_book_and_says_a_bad_design_in_words():
     fig = explorer_figure(ExplorerState(brace_in=30))
     assert "brace_in" in " ".join(t.get_text() for t in fig.texts)
     fig = explorer_figure(ExplorerState())
-    titles = [ax.get_title() for ax in fig.axes]
-    assert any("ft/s" in t for t in titles) and any("lbf" in t for t in titles)
-
-
-def test_widget_redraws_on_a_slider_change(monkeypatch):
-    import bowlib.paper.explorer as w
-    seen = []
-    monkeypatch.setattr(w, "explorer_figure", lambda state, fig=None, model="detailed":
-                        seen.append(state))
-    box = explorer()
-    controls = box.children[0].children
-    arrow = next(c for c in controls if c.description == "arrow [gr]")
-    arrow.value = 500
-    assert [s.arrow_gr for s in seen] == [400.0, 500.0]
+    # natural width at the inline dpi of 100: the book's ~700 px column, never shrunk
+    assert fig.get_size_inches()[0] * 100 <= 700
+    titles = " ".join([fig._suptitle.get_text()] + [ax.get_title() for ax in fig.axes])
+    assert "176.8 ft/s" in titles and "40.0 lbf" in titles and "0.632 in" in titles
 
 
 def test_state_is_frozen():
     with pytest.raises(dataclasses.FrozenInstanceError):
         ExplorerState().length_in = 60
+
+
+# --------------------------------------------------------------- the widget, front end simulated
+
+@pytest.fixture
+def comm():
+    pytest.importorskip("ipywidgets")
+    from ipywidgets.widgets.tests.utils import setup_test_comm, teardown_test_comm
+    setup_test_comm()
+    yield
+    teardown_test_comm()
+
+
+def _front_end_sets(widget, **state):
+    """What the browser sends when the reader moves a control: a comm 'update' message."""
+    widget._handle_msg({"content": {"data": {"method": "update", "state": state,
+                                             "buffer_paths": []}}, "buffers": []})
+
+
+def _front_end_selects(widget, option):
+    """A dropdown or toggle in the browser sends the index of the chosen option."""
+    _front_end_sets(widget, index=list(widget.options).index(option))
+
+
+def _png_size(data: bytes):
+    from PIL import Image
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    return Image.open(io.BytesIO(data)).size
+
+
+def _sent_images(image):
+    """PNG buffers that the kernel sent to the front end for the Image widget."""
+    sent = []
+    for args, kwargs in image.comm.messages:
+        data = kwargs.get("data", args[0] if args else {})
+        if data.get("method") == "update" and "value" in data.get("buffer_paths", [["?"]])[0]:
+            sent += [bytes(b) for b in kwargs.get("buffers", [])]
+    return sent
+
+
+def test_widget_opens_with_the_first_state(comm):
+    from ipywidgets.widgets.tests.utils import DummyComm
+    box = explorer()
+    assert all(isinstance(w.comm, DummyComm) for w in [box, box.image, box.summary,
+                                                        *box.controls.values()])
+    assert set(box.controls) == {f.name for f in dataclasses.fields(ExplorerState)}
+    assert box.state() == ExplorerState()
+    assert _png_size(box.image.value) == (int(100 * FIGSIZE[0]), int(100 * FIGSIZE[1]))
+    assert "176.8 ft/s" in box.summary.value and "40.0 lbf" in box.summary.value
+
+
+def test_a_slider_released_in_the_browser_redraws(comm):
+    box = explorer()
+    first = box.image.value
+    arrow = box.controls["arrow_gr"]
+    assert arrow.description == "arrow [gr]"
+    _front_end_sets(arrow, value=500.0)
+    assert box.state().arrow_gr == 500.0
+    assert "500 gr arrow" in box.summary.value
+    assert box.image.value != first
+    # the new figure went to the front end as the Image widget's state
+    assert _sent_images(box.image)[-1] == box.image.value
+    speed = explorer_numbers(ExplorerState(arrow_gr=500.0))["speed_fps"]
+    assert f"{speed:.1f} ft/s" in box.summary.value
+    assert speed < explorer_numbers(ExplorerState())["speed_fps"]
+
+
+def test_thickness_target_wood_and_tiller_from_the_browser(comm):
+    box = explorer()
+    _front_end_selects(box.controls["target"], "thickness")
+    _front_end_sets(box.controls["thickness_in"], value=0.55)
+    _front_end_selects(box.controls["tiller"], "constant")
+    _front_end_selects(box.controls["wood"], "hickory")
+    want = ExplorerState(target="thickness", thickness_in=0.55, tiller="constant", wood="hickory")
+    assert box.state() == want
+    n = explorer_numbers(want)
+    assert f"{n['draw_weight_lbf']:.1f} lbf" in box.summary.value
+    assert "0.550 in" in box.summary.value
+
+
+def test_a_design_that_cannot_be_made_says_why(comm, monkeypatch):
+    from bowlib.paper import explorer as module
+    assert "brace_in" in module.summary_html(ExplorerState(brace_in=30))
+    box = explorer()
+    real = module.explorer_bow
+
+    def refuse(state):
+        if state.length_in < 50:
+            raise ValueError("[bow] length_in: too short for this handle")
+        return real(state)
+    monkeypatch.setattr(module, "explorer_bow", refuse)
+    _front_end_sets(box.controls["length_in"], value=49.0)       # no traceback, the reason
+    assert "no bow" in box.summary.value and "length_in" in box.summary.value
+    assert _png_size(box.image.value)[0] == int(100 * FIGSIZE[0])
+    _front_end_sets(box.controls["length_in"], value=72.0)       # and back
+    assert "176.8 ft/s" in box.summary.value

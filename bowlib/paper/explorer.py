@@ -1,8 +1,9 @@
 """The explorer: ipywidgets that redraw the force-draw curve, the limb shapes and the arrow speed
 of a trapezoidal straight-limbed bow as its design changes.
 
-``explorer()`` returns the widget (use it in Jupyter); ``explorer_figure(ExplorerState())``
-draws the same figure for a fixed design (the book's static HTML shows that first state).  The
+``explorer()`` returns the widget (use it in Jupyter); ``explorer_figure(state)`` draws the same
+figure for a fixed design and ``explorer_numbers(state)`` gives its numbers (the book's static
+HTML shows a few such states).  The
 figure is built from the functions of :mod:`bowlib.plots`, which the chapters use too.
 """
 
@@ -16,7 +17,7 @@ from ..bow import Arrow, Bow, Limb, String, validate
 from ..statics import draw_curve
 from .designs import TIP_THICKNESS_FRACTION, WOODS, trapezoid
 
-__all__ = ["ExplorerState", "explorer_bow", "explorer_figure", "explorer"]
+__all__ = ["ExplorerState", "explorer_bow", "explorer_numbers", "explorer_figure", "explorer"]
 
 
 @dataclass(frozen=True)
@@ -66,45 +67,106 @@ def explorer_bow(state: ExplorerState) -> Bow:
     return bow
 
 
+def explorer_numbers(state: ExplorerState, model: str = "detailed") -> dict:
+    """What the explorer reports for ``state``, rounded as it prints them.
+
+    Keys: ``riser_thickness_in``, ``draw_weight_lbf``, ``stored_energy_ftlb``,
+    ``max_strain_pct``, ``arrow_gr``, ``speed_fps``, ``efficiency``.  A design that cannot be
+    made raises ``ValueError`` naming the field.
+    """
+    from .. import models
+
+    bow = explorer_bow(state)
+    curve = draw_curve(bow)
+    shot = models.get(model).shoot(bow)
+    return dict(riser_thickness_in=round(float(bow.limb.thickness_at(0.0)) / u.IN, 3),
+                draw_weight_lbf=round(curve.draw_weight / u.LBF, 1),
+                stored_energy_ftlb=round(curve.stored_energy / u.FTLB, 2),
+                max_strain_pct=round(100 * curve.full_draw_strain, 2),
+                arrow_gr=round(shot.arrow_mass / u.GR, 0),
+                speed_fps=round(shot.arrow_speed / u.FPS, 1),
+                efficiency=round(shot.efficiency, 3),
+                _curve=curve)
+
+
+FIGSIZE = (7.0, 4.4)     # inches at 100 dpi: 700 px, the book's column
+
+
 def explorer_figure(state: ExplorerState, fig=None, model: str = "detailed"):
-    """Force-draw curve, limb shapes and the arrow speed of ``state``; returns the figure."""
+    """Force-draw curve and limb shapes of ``state``, its numbers in the titles; returns the figure.
+
+    A design that cannot be made says why in the figure, in place of the curves.
+    """
     import matplotlib.pyplot as plt
 
-    from .. import models
     from ..plots import plot_draw_curve, plot_shapes
 
     if fig is None:
-        fig = plt.figure(figsize=(10, 4.2))
+        fig = plt.figure(figsize=FIGSIZE)
     fig.clear()
-    ax1, ax2 = fig.subplots(1, 2, width_ratios=(1.1, 1))
+    ax1, ax2 = fig.subplots(1, 2, width_ratios=(1.45, 1))
     try:
-        bow = explorer_bow(state)
-        curve = draw_curve(bow)
-        shot = models.get(model).shoot(bow)
+        n = explorer_numbers(state, model)
     except ValueError as exc:          # bad designs say why, in the figure
         ax1.set_axis_off()
         ax2.set_axis_off()
         fig.text(0.5, 0.5, f"no bow: {exc}", ha="center", va="center", wrap=True, color="C3")
         return fig
+    curve = n["_curve"]
     plot_draw_curve(curve, ax=ax1)
-    ax1.set_title(f"draw weight {curve.draw_weight / u.LBF:.1f} lbf, "
-                  f"stored {curve.stored_energy / u.FTLB:.1f} ft-lb")
+    ax1.set_title(f"{n['draw_weight_lbf']:.1f} lbf at {state.draw_in:g} in, "
+                  f"{n['stored_energy_ftlb']:.1f} ft-lb stored", fontsize=9)
     ax1.grid(alpha=0.3)
     plot_shapes(curve, ax=ax2)
-    ax2.set_title(f"{shot.arrow_mass / u.GR:.0f} gr arrow: {shot.arrow_speed / u.FPS:.1f} ft/s, "
-                  f"efficiency {shot.efficiency:.2f}")
-    t0 = float(bow.limb.thickness_at(0.0)) / u.IN
+    ax2.set_title("limb shapes", fontsize=9)
+    leg = ax2.get_legend()
+    if leg is not None:
+        leg.set_title("draw")
+        for t in leg.get_texts():
+            t.set_fontsize(8)
     fig.suptitle(f"{state.length_in:g} in {state.wood}, riser {state.riser_width_in:g} x "
-                 f"{t0:.3f} in, max strain {100 * curve.full_draw_strain:.2f} %", fontsize=10)
+                 f"{n['riser_thickness_in']:.3f} in, max strain {n['max_strain_pct']:.2f} %\n"
+                 f"{n['arrow_gr']:.0f} gr arrow: {n['speed_fps']:.1f} ft/s, "
+                 f"efficiency {n['efficiency']:.2f} ({model} model)", fontsize=10)
     fig.tight_layout()
     return fig
 
 
+def figure_png(fig) -> bytes:
+    """The figure as PNG bytes at 100 dpi (its natural size in the book: <= 700 px wide)."""
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100)
+    return buf.getvalue()
+
+
+def summary_html(state: ExplorerState, model: str = "detailed") -> str:
+    """One line of numbers for the widget (or why the design cannot be made)."""
+    import html
+
+    try:
+        n = explorer_numbers(state, model)
+    except ValueError as exc:
+        return f'<span style="color: #c0392b">no bow: {html.escape(str(exc))}</span>'
+    return (f"riser thickness <b>{n['riser_thickness_in']:.3f} in</b>, draw weight "
+            f"<b>{n['draw_weight_lbf']:.1f} lbf</b>, stored <b>{n['stored_energy_ftlb']:.2f} "
+            f"ft-lb</b>, max strain <b>{n['max_strain_pct']:.2f} %</b>; "
+            f"{n['arrow_gr']:.0f} gr arrow: <b>{n['speed_fps']:.1f} ft/s</b>, efficiency "
+            f"<b>{n['efficiency']:.3f}</b>")
+
+
 def explorer(state: ExplorerState | None = None, model: str = "detailed"):
-    """The interactive explorer (ipywidgets): sliders for the design, live figure."""
+    """The interactive explorer (ipywidgets): sliders for the design, live figure and numbers.
+
+    Returns an ``HBox`` of the controls and a ``VBox`` holding an ``Image`` (the figure as PNG,
+    re-drawn on every change) and an ``HTML`` line of numbers.  The box's ``controls`` (a dict of
+    the widgets by :class:`ExplorerState` field), ``image``, ``summary``, ``state()`` (the
+    current design) and ``figure`` are there for scripts and tests.  The image is sent to the
+    front end as widget state, so it needs no output capture and no inline backend.
+    """
     import ipywidgets as W
     import matplotlib.pyplot as plt
-    from IPython.display import display
 
     state = state or ExplorerState()
     style = {"description_width": "150px"}
@@ -134,20 +196,24 @@ def explorer(state: ExplorerState | None = None, model: str = "detailed"):
         "string_gr": slider("string_gr", 40, 250, 5, "string [gr]"),
         "hysteresis": slider("hysteresis", 0.0, 0.3, 0.01, "internal friction H"),
     }
-    out = W.Output()
-    with out:
-        fig = plt.figure(figsize=(10, 4.2))
-        plt.close(fig)
+    image = W.Image(format="png", layout=W.Layout(width=f"{int(100 * FIGSIZE[0])}px"))
+    summary = W.HTML(layout=W.Layout(width=f"{int(100 * FIGSIZE[0])}px"))
+    fig = plt.figure(figsize=FIGSIZE)
+    plt.close(fig)                     # drawn only into the Image widget, never shown twice
+
+    def current() -> ExplorerState:
+        return dataclasses.replace(state, **{k: w.value for k, w in controls.items()})
 
     def redraw(*_):
-        values = {k: w.value for k, w in controls.items()}
-        new = dataclasses.replace(state, **values)
+        new = current()
         explorer_figure(new, fig=fig, model=model)
-        with out:
-            out.clear_output(wait=True)
-            display(fig)
+        image.value = figure_png(fig)
+        summary.value = summary_html(new, model)
 
     for w in controls.values():
         w.observe(redraw, names="value")
     redraw()
-    return W.HBox([W.VBox(list(controls.values())), out])
+    box = W.HBox([W.VBox(list(controls.values())), W.VBox([image, summary])])
+    box.controls, box.image, box.summary, box.state, box.figure = (controls, image, summary,
+                                                                    current, fig)
+    return box
