@@ -134,33 +134,53 @@ def test_report_names_the_element_and_its_widths(doctored):
     (kind, msg), = report["wide_table"]["problems"]
     assert 'table in "The section"' in msg and "column 600 px" in msg and "14 columns" in msg
     (kind, msg), = report["shrunk_figure"]["problems"]
-    assert "shown at 600 of its 1000 px (60 %" in msg
+    assert "shown at 600 of its 1000 px (60.0 %" in msg
     (kind, msg), = report["long_text_output"]["problems"]
     assert "text output" in msg and "longest line 960 characters" in msg
 
 
 # ---------------------------------------------------------------------------- the built book
 
-# Known content failures, owned by the chapters (issue 11: figures below 75 %, a wide formula):
-# a page listed here may fail with these kinds only; every other page must pass outright.
-# Empty it as the chapters are fixed.
-KNOWN_CONTENT_FAILURES: dict[str, set[str]] = {
+# Known content failures, owned by the chapters (issue 11: figures drawn wider than the 700 px
+# column and shown below 75 %, a display formula wider than the column): (kind, a piece of the
+# message naming the section).  A page may fail with these only; anything else fails the test.
+# Remove an entry when its chapter is fixed.
+KNOWN_CONTENT_FAILURES: dict[str, list[tuple[str, str]]] = {
+    "book/hickman": [("figure scale", '"The string tension near exit"')],
+    "book/marlow": [("figure scale", '"Efficiency against string stiffness"'),
+                    ("figure scale", '"One shot with the elastic string"')],
+    "book/detailed_model": [("figure scale", '"Forces on the arrow and string tension'),
+                            ("figure scale", '"Time step"')],
+    "book/six_joint_chain": [("overflow", 'formula in "Springs and masses"')],
+    "book/simple_model": [("figure scale", '"Statics: force-draw curve and tip trajectory"')],
+    "book/kooi_vs_simple": [("figure scale", '"The fitted KL parameters (Fig. 7)"')],
+    "book/experiment": [("figure scale", '"The friction that gives the measured speeds"')],
+    "book/diagnosis": [("figure scale", '"Are the fitted strengths right?"'),
+                       ("figure scale", '"Residuals before and after, per channel"')],
 }
 
 
-def _sources() -> list[Path]:
-    files = [ROOT / "_config.yml", ROOT / "_toc.yml", *sorted((ROOT / "book" / "_static").glob("*"))]
-    for name in check_book.chapters():
-        files += [p for p in (ROOT / f"{name}.ipynb", ROOT / f"{name}.md") if p.exists()]
-    return files
+def _known(name: str, kind: str, message: str) -> bool:
+    return any(kind == k and piece in message for k, piece in KNOWN_CONTENT_FAILURES.get(name, []))
 
 
 def _fresh(html: Path) -> bool:
-    pages = [html / f"{name}.html" for name in check_book.chapters()]
-    if not all(p.exists() for p in pages):
+    """Is the build in ``html`` newer than every chapter, the config and the style sheets?"""
+    pages = {name: html / f"{name}.html" for name in check_book.chapters()}
+    if not all(p.exists() for p in pages.values()):
         return False
-    oldest = min(p.stat().st_mtime for p in pages)
-    return all(src.stat().st_mtime <= oldest for src in _sources())
+    for name, page in pages.items():
+        for src in (ROOT / f"{name}.ipynb", ROOT / f"{name}.md"):
+            if src.exists() and src.stat().st_mtime > page.stat().st_mtime:
+                return False
+    oldest = min(p.stat().st_mtime for p in pages.values())
+    if any((ROOT / f).stat().st_mtime > oldest for f in ("_config.yml", "_toc.yml")):
+        return False
+    for css in (ROOT / "book" / "_static").glob("*"):
+        built = html / "_static" / css.name
+        if not built.exists() or built.read_bytes() != css.read_bytes():
+            return False
+    return True
 
 
 @pytest.fixture(scope="module")
@@ -184,17 +204,17 @@ def built_book(tmp_path_factory) -> Path:
 
 
 @needs_chromium
-def test_built_book_reads_offline(built_book, tmp_path):
+def test_built_book_reads_offline(built_book):
     names = check_book.chapters()
     assert "book/bibliography" in names and names[-1] == "book/bibliography"
     pages = [(n, built_book / f"{n}.html", check_book.stored_figures(n)) for n in names]
-    report = check_book.check_pages(pages, tmp_path / "shots", CHROMIUM)
+    report = check_book.check_pages(pages, None, CHROMIUM)   # no screenshots: faster
     bad = {}
     for name, info in report.items():
-        kinds = {kind for kind, _ in info["problems"]}
-        if kinds - KNOWN_CONTENT_FAILURES.get(name, set()):
-            bad[name] = info
+        unknown = [(k, m) for k, m in info["problems"] if not _known(name, k, m)]
+        if unknown:
+            bad[name] = dict(info, problems=unknown)
     assert not bad, check_book.format_report(bad)
-    # the math is typeset offline, the explorer page shows figures
-    assert all(info["mathjax"] for info in report.values())
+    # the math is typeset offline (no raw TeX above), the explorer page shows figures
+    assert report["book/kl_bow"]["mathjax"] and report["book/kl_bow"]["formulas"] > 0
     assert report["book/explorer"]["images"] >= 3

@@ -245,7 +245,8 @@ PROBE = r"""((unfolded) => {
   const imgs = Array.from(article.querySelectorAll('img'));
   const figures = [], broken = [];
   imgs.forEach((img, i) => {
-    const name = (img.getAttribute('src') || '').split('/').pop().slice(0, 60);
+    const file = (img.getAttribute('src') || '').split('/').pop();
+    const name = file.length > 24 ? file.slice(0, 12) + '…' + file.slice(-8) : file;
     if (!img.complete || img.naturalWidth === 0) {
       broken.push({image: i + 1, src: name, section: section(img)}); return; }
     const shown = img.getBoundingClientRect().width;
@@ -254,7 +255,7 @@ PROBE = r"""((unfolded) => {
       const cap = img.closest('figure') && img.closest('figure').querySelector('figcaption');
       figures.push({image: i + 1, src: name, section: section(img), cell: cellIndex(img),
                     natural: img.naturalWidth, shown: Math.round(shown),
-                    scale: Math.round(100 * scale), column,
+                    scale: Math.floor(1000 * scale) / 10, column,
                     caption: cap ? snippet(cap) : ''});
     }
   });
@@ -292,7 +293,8 @@ PROBE = r"""((unfolded) => {
       + '.widget-area')).map(e => ({section: section(e)}));
   return JSON.stringify({images: imgs.length, broken, figures, overflow, tex, merrors,
       traceback: tb ? tb[0].slice(0, 100) : null, errors, widgets, column,
-      mathjax: !!(window.MathJax && MathJax.version), height: Math.ceil(Math.max(
+      mathjax: !!(window.MathJax && MathJax.version),
+      formulas: article.querySelectorAll('mjx-container').length, height: Math.ceil(Math.max(
         document.documentElement.scrollHeight, document.body.scrollHeight)),
       title: document.title});
 })"""
@@ -303,7 +305,7 @@ def _where(d: dict) -> str:
     if d.get("section"):
         bits.append(f'"{d["section"]}"')
     if d.get("cell"):
-        bits.append(f"cell {d['cell']}")
+        bits.append(f"code cell {d['cell']}")
     return ", ".join(bits) or "page"
 
 
@@ -326,7 +328,7 @@ def problems_of(info: dict, stored: int) -> list[tuple[str, str]]:
     for d in info["figures"]:
         cap = f', caption "{d["caption"]}"' if d.get("caption") else ""
         out.append(("figure scale", f"image {d['image']} ({d['src']}) in {_where(d)}: shown at "
-                                    f"{d['shown']} of its {d['natural']} px ({d['scale']} %, "
+                                    f"{d['shown']} of its {d['natural']} px ({d['scale']:.1f} %, "
                                     f"column {d['column']} px){cap}"))
     for d in info["broken"]:
         out.append(("broken image", f"image {d['image']} ({d['src']}) in {_where(d)}"))
