@@ -48,6 +48,10 @@ DOCTORED = {
                       "raw TeX"),
     "long_text_output": ('<div class="cell_output"><div class="output"><pre>'
                          + "explanation " * 80 + "</pre></div></div>", "overflow"),
+    "wrapped_text_table": ('<div class="cell_output"><pre style="white-space: pre-wrap">'
+                           + "quantity" + " " * 20 + "Kooi (paper)   simple   bowlib   difference\n"
+                           + "draw weight [lbf]" + " " * 11 + "35.08          34.9     34.97    "
+                           "-0.3 %" + " " * 40 + "\n" + "</pre></div>", "wrapped table"),
     "wide_table": (f'<div class="cell_output"><div class="output">{WIDE_TABLE}</div></div>',
                    "overflow"),
     "table_in_scroller": ('<div class="cell_output"><div class="output" '
@@ -142,19 +146,27 @@ def test_report_names_the_element_and_its_widths(doctored):
 # ---------------------------------------------------------------------------- the built book
 
 # Known content failures, owned by the chapters (issue 11: figures drawn wider than the 700 px
-# column and shown below 75 %, a display formula wider than the column): (kind, a piece of the
-# message naming the section).  A page may fail with these only; anything else fails the test.
+# column and shown below 75 %, text tables that wrap, a display formula wider than the column):
+# (kind, a piece of the message naming the section), as of the infrastructure commit.  A page may fail with these only; anything else fails the test.
 # Remove an entry when its chapter is fixed.
 KNOWN_CONTENT_FAILURES: dict[str, list[tuple[str, str]]] = {
     "book/hickman": [("figure scale", '"The string tension near exit"')],
     "book/marlow": [("figure scale", '"Efficiency against string stiffness"'),
                     ("figure scale", '"One shot with the elastic string"')],
     "book/detailed_model": [("figure scale", '"Forces on the arrow and string tension'),
-                            ("figure scale", '"Time step"')],
+                            ("figure scale", '"Time step"'),
+                            ("wrapped table", '"The simple model side by side"')],
     "book/six_joint_chain": [("overflow", 'formula in "Springs and masses"')],
-    "book/simple_model": [("figure scale", '"Statics: force-draw curve and tip trajectory"')],
+    "book/simple_model": [("figure scale", '"Statics: force-draw curve and tip trajectory"'),
+                          ("wrapped table", '"Step 3: joint 1 and the springs')],
     "book/kooi_vs_simple": [("figure scale", '"The fitted KL parameters (Fig. 7)"')],
-    "book/experiment": [("figure scale", '"The friction that gives the measured speeds"')],
+    "book/experiment": [("figure scale", '"The friction that gives the measured speeds"'),
+                        ("wrapped table", '"The friction that gives the measured speeds"')],
+    "book/design_studies": [("wrapped table", '"(a) Do short bows shoot faster?"'),
+                            ("wrapped table", '"(b) What do wide limbs cost?"'),
+                            ("wrapped table", '"(c) Do narrow tips matter?"'),
+                            ("wrapped table", '"(d) Modern materials'),
+                            ("wrapped table", '"Checks of the design studies"')],
     "book/diagnosis": [("figure scale", '"Are the fitted strengths right?"'),
                        ("figure scale", '"Residuals before and after, per channel"')],
 }

@@ -10,6 +10,7 @@ DevTools protocol, waits for MathJax and the images, and fails (exit 1) on
   code), or a formula MathJax could not typeset (``mjx-merror``);
 * overflow: an output (a code cell's output, a table, a ``pre``, a display formula, code that
   the reader can unfold) wider than its column — also when it sits in a scroll container;
+* a wrapped table: a text output with aligned columns that fits only because its lines wrap;
 * a figure shown below 75 % of its natural width (shrunk to fit the column);
 * a broken image (an ``<img>`` that did not load or has no pixels), or fewer images on the page
   than the notebook's stored figure outputs;
@@ -241,6 +242,26 @@ PROBE = r"""((unfolded) => {
     return d; });
   if (unfolded) return JSON.stringify({overflow});
 
+  // --- text tables that fit only because they wrap: a text output whose lines, unwrapped, are
+  // wider than the column and have aligned columns (gaps of 2+ spaces) is a table torn apart
+  const wrapped = [];
+  for (const pre of article.querySelectorAll('.cell_output pre')) {
+    if (!visible(pre)) continue;
+    const saved = pre.style.whiteSpace;
+    pre.style.whiteSpace = 'pre';
+    const natural = pre.scrollWidth;
+    pre.style.whiteSpace = saved;
+    const lines = pre.textContent.split('\n');
+    const longest = Math.max(...lines.map(l => l.length));
+    if (natural <= colRight - pre.getBoundingClientRect().left + 1 || !longest) continue;
+    const cw = natural / longest;
+    const torn = lines.filter(l => l.length * cw > column
+                                   && (l.match(/\S {2,}(?=\S)/g) || []).length >= 2);
+    if (torn.length) wrapped.push({kind: 'text table', section: section(pre),
+        cell: cellIndex(pre), width: Math.round(natural), column, lines: torn.length,
+        text: torn[0].replace(/\s+/g, ' ').trim().slice(0, 70)});
+  }
+
   // --- figures: scale and broken images
   const imgs = Array.from(article.querySelectorAll('img'));
   const figures = [], broken = [];
@@ -291,7 +312,7 @@ PROBE = r"""((unfolded) => {
   const widgets = Array.from(document.querySelectorAll(
       'script[type="application/vnd.jupyter.widget-view+json"], .jupyter-widgets, '
       + '.widget-area')).map(e => ({section: section(e)}));
-  return JSON.stringify({images: imgs.length, broken, figures, overflow, tex, merrors,
+  return JSON.stringify({images: imgs.length, broken, figures, overflow, wrapped, tex, merrors,
       traceback: tb ? tb[0].slice(0, 100) : null, errors, widgets, column,
       mathjax: !!(window.MathJax && MathJax.version),
       formulas: article.querySelectorAll('mjx-container').length, height: Math.ceil(Math.max(
@@ -325,6 +346,10 @@ def problems_of(info: dict, stored: int) -> list[tuple[str, str]]:
         out.append(("overflow", f"{d['kind']} in {_where(d)}: {d['width']} px wide, column "
                                 f"{d['column']} px ({d['past']} px past its edge{extra}): "
                                 f'"{d["text"]}"'))
+    for d in info.get("wrapped", []):
+        out.append(("wrapped table", f"text table in {_where(d)}: {d['width']} px wide unwrapped, "
+                                     f"column {d['column']} px, {d['lines']} lines wrap (make it a "
+                                     f'DataFrame, split or transpose it): "{d["text"]}"'))
     for d in info["figures"]:
         cap = f', caption "{d["caption"]}"' if d.get("caption") else ""
         out.append(("figure scale", f"image {d['image']} ({d['src']}) in {_where(d)}: shown at "
