@@ -206,6 +206,11 @@ def built_book(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("book")
     config = yaml.safe_load((ROOT / "_config.yml").read_text())
     config.setdefault("execute", {})["cache"] = str(ROOT / "_build" / ".jupyter_cache")
+    # the config moves to a temp dir: its paths become absolute (local extensions are found
+    # relative to the config file)
+    sphinx = config.setdefault("sphinx", {})
+    sphinx["local_extensions"] = {k: str(ROOT / v)
+                                  for k, v in (sphinx.get("local_extensions") or {}).items()}
     (out / "_config.yml").write_text(yaml.safe_dump(config, allow_unicode=True))
     jb = Path(sys.executable).with_name("jupyter-book")
     run = subprocess.run([str(jb), "build", "-W", "-n", "--keep-going", "--config",
