@@ -4,7 +4,8 @@ First its teeth, on tiny doctored pages (one per kind of failure, and one page t
 then the built book itself.  Both need Chromium (``apt-get install chromium``) and are skipped,
 saying so, without it.  The book is taken from ``_build/html`` when that is newer than every
 chapter, the config and the style sheet (or from ``$BOWLIB_BOOK_HTML``); otherwise it is built
-into a temporary directory (``jupyter-book build``, sharing ``_build/.jupyter_cache``).
+into a temporary directory from the notebooks' stored outputs (``jupyter-book build`` with
+execution off, ~20 s; nbval checks those outputs against a fresh execution).
 """
 
 from __future__ import annotations
@@ -205,7 +206,9 @@ def built_book(tmp_path_factory) -> Path:
     import yaml
     out = tmp_path_factory.mktemp("book")
     config = yaml.safe_load((ROOT / "_config.yml").read_text())
-    config.setdefault("execute", {})["cache"] = str(ROOT / "_build" / ".jupyter_cache")
+    # the stored outputs, not a second execution: nbval (in the same pytest run) checks that they
+    # are what the chapters compute, and executing every chapter again would cost minutes
+    config.setdefault("execute", {})["execute_notebooks"] = "off"
     # the config moves to a temp dir: its paths become absolute (local extensions are found
     # relative to the config file)
     sphinx = config.setdefault("sphinx", {})
