@@ -383,7 +383,7 @@ class Browser:
              "--disable-sync", "--allow-file-access-from-files", "--hide-scrollbars",
              "--force-device-scale-factor=1", f"--user-data-dir={self.profile}",
              # a reader with no network: no host name resolves (nothing leaves the machine)
-             "--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE localhost",
+             "--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE localhost, EXCLUDE 127.0.0.1",
              "--remote-debugging-address=127.0.0.1", "--remote-debugging-port=0", "about:blank"],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         try:

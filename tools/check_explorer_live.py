@@ -78,7 +78,7 @@ def main(argv=None) -> int:
     lab = subprocess.Popen(
         [jupyter, "--no-browser", "--ServerApp.ip=127.0.0.1", f"--ServerApp.port={port}",
          f"--IdentityProvider.token={token}", f"--ServerApp.root_dir={work}",
-         "--LabApp.expose_app_in_browser=True", "--ServerApp.disable_check_xsrf=True"],
+         "--LabApp.expose_app_in_browser=True", "--allow-root"],
         stdout=open(work / "lab.log", "w"), stderr=subprocess.STDOUT, env=env)
     browser = None
     try:
@@ -97,25 +97,39 @@ def main(argv=None) -> int:
         wait_for(browser, lambda s: s["kernel"], 90, "JupyterLab did not start")
         ready = """(async () => {
           const app = window.jupyterapp;
-          for (let i = 0; i < 120; i++) {
-            const w = app.shell.currentWidget;
-            const k = w && w.sessionContext && w.sessionContext.session
-                && w.sessionContext.session.kernel;
+          const sleep = ms => new Promise(r => setTimeout(r, ms));
+          let w = null, k = null;
+          await app.restored;
+          w = await app.commands.execute('docmanager:open',
+                                         {path: 'explorer.ipynb', factory: 'Notebook'});
+          if (!w || !w.sessionContext) return 'no notebook panel';
+          window.bowlibPanel = w;
+          await w.sessionContext.ready;
+          for (let i = 0; i < 360; i++) {
+            k = w.sessionContext.session && w.sessionContext.session.kernel;
             if (k && k.status === 'idle') return 'idle';
-            await new Promise(r => setTimeout(r, 500));
+            await sleep(500);
           }
-          return 'no kernel';
+          const d = document.querySelector('.jp-Dialog');
+          return 'kernel ' + (k ? k.status : 'none') + (d ? '; dialog: ' + d.innerText : '');
         })()"""
         status = browser.evaluate(ready, promise=True)
         if status != "idle":
             raise RuntimeError(f"kernel: {status}")
-        browser.evaluate("window.jupyterapp.commands.execute('notebook:run-all-cells')",
-                         promise=True)
+        browser.evaluate("""(async () => {
+          const w = window.bowlibPanel;
+          window.jupyterapp.shell.activateById(w.id);
+          await window.jupyterapp.commands.execute('notebook:run-all-cells');
+          return 'ran';
+        })()""", promise=True)
         first = wait_for(browser, lambda s: s["image"] and s["image"]["width"] > 0
                          and "ft/s" in s["summary"], 240, "no explorer figure")
         problems = []
         if len(first["sliders"]) < 10:
             problems.append(f"only {len(first['sliders'])} sliders: {first['sliders']}")
+        if first["image"]["shown"] < 0.75 * first["image"]["width"]:
+            problems.append(f"figure shown at {first['image']['shown']:.0f} of its "
+                            f"{first['image']['width']} px")
         if "176.8 ft/s" not in first["summary"]:
             problems.append(f"first state's numbers missing: {first['summary']!r}")
         print(f"first state: {len(first['sliders'])} sliders, figure "

@@ -159,8 +159,8 @@ def summary_html(state: ExplorerState, model: str = "detailed") -> str:
 def explorer(state: ExplorerState | None = None, model: str = "detailed"):
     """The interactive explorer (ipywidgets): sliders for the design, live figure and numbers.
 
-    Returns an ``HBox`` of the controls and a ``VBox`` holding an ``Image`` (the figure as PNG,
-    re-drawn on every change) and an ``HTML`` line of numbers.  The box's ``controls`` (a dict of
+    Returns a ``VBox``: the controls in two columns, below them an ``Image`` (the figure as PNG
+    at its natural 700 px, re-drawn on every change) and an ``HTML`` line of numbers.  The box's ``controls`` (a dict of
     the widgets by :class:`ExplorerState` field), ``image``, ``summary``, ``state()`` (the
     current design) and ``figure`` are there for scripts and tests.  The image is sent to the
     front end as widget state, so it needs no output capture and no inline backend.
@@ -169,8 +169,8 @@ def explorer(state: ExplorerState | None = None, model: str = "detailed"):
     import matplotlib.pyplot as plt
 
     state = state or ExplorerState()
-    style = {"description_width": "150px"}
-    layout = W.Layout(width="420px")
+    style = {"description_width": "165px"}
+    layout = W.Layout(width="430px")
 
     def slider(name, lo, hi, step, desc):
         return W.FloatSlider(value=getattr(state, name), min=lo, max=hi, step=step,
@@ -213,7 +213,11 @@ def explorer(state: ExplorerState | None = None, model: str = "detailed"):
     for w in controls.values():
         w.observe(redraw, names="value")
     redraw()
-    box = W.HBox([W.VBox(list(controls.values())), W.VBox([image, summary])])
+    names = list(controls)
+    half = (len(names) + 1) // 2        # two columns of controls above the full-size figure
+    panel = W.HBox([W.VBox([controls[k] for k in names[:half]]),
+                    W.VBox([controls[k] for k in names[half:]])])
+    box = W.VBox([panel, image, summary])
     box.controls, box.image, box.summary, box.state, box.figure = (controls, image, summary,
                                                                     current, fig)
     return box
