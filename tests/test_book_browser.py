@@ -151,25 +151,7 @@ def test_report_names_the_element_and_its_widths(doctored):
 # (kind, a piece of the message naming the section), as of the infrastructure commit.  A page may fail with these only; anything else fails the test.
 # Remove an entry when its chapter is fixed.
 KNOWN_CONTENT_FAILURES: dict[str, list[tuple[str, str]]] = {
-    "book/hickman": [("figure scale", '"The string tension near exit"')],
-    "book/marlow": [("figure scale", '"Efficiency against string stiffness"'),
-                    ("figure scale", '"One shot with the elastic string"')],
-    "book/detailed_model": [("figure scale", '"Forces on the arrow and string tension'),
-                            ("figure scale", '"Time step"'),
-                            ("wrapped table", '"The simple model side by side"')],
-    "book/six_joint_chain": [("overflow", 'formula in "Springs and masses"')],
-    "book/simple_model": [("figure scale", '"Statics: force-draw curve and tip trajectory"'),
-                          ("wrapped table", '"Step 3: joint 1 and the springs')],
-    "book/kooi_vs_simple": [("figure scale", '"The fitted KL parameters (Fig. 7)"')],
-    "book/experiment": [("figure scale", '"The friction that gives the measured speeds"'),
-                        ("wrapped table", '"The friction that gives the measured speeds"')],
-    "book/design_studies": [("wrapped table", '"(a) Do short bows shoot faster?"'),
-                            ("wrapped table", '"(b) What do wide limbs cost?"'),
-                            ("wrapped table", '"(c) Do narrow tips matter?"'),
-                            ("wrapped table", '"(d) Modern materials'),
-                            ("wrapped table", '"Checks of the design studies"')],
-    "book/diagnosis": [("figure scale", '"Are the fitted strengths right?"'),
-                       ("figure scale", '"Residuals before and after, per channel"')],
+    # (kind, a piece of the message) of content failures still to fix, per page; none today
 }
 
 
