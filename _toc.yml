@@ -13,3 +13,4 @@ chapters:
   - file: book/design_studies
   - file: book/diagnosis
   - file: book/explorer
+  - file: book/atlas

@@ -99,7 +99,7 @@ class Grid:
 GRID = Grid(length_in=_steps(48.0, 80.0, 1.0), tip_width_in=_steps(0.25, 1.5, 0.0625),
             tiller=("circular-arc", "constant"), string_gr=_steps(40.0, 300.0, 20.0))
 
-# The test's version: 16 designs (4 limbs).
+# The test's version: 16 designs (8 limbs).
 SMALL_GRID = Grid(length_in=(60.0, 72.0), tip_width_in=(0.5, 1.25),
                   tiller=("circular-arc", "constant"), string_gr=(60.0, 200.0))
 
@@ -319,7 +319,9 @@ def compute(grid: Grid = GRID, executor: Executor | None = None, n: int | None =
         "about": "bowlib design atlas: trapezoidal bows (bowlib.paper.designs.trapezoid) scaled "
                  "to one draw weight, shot with one arrow by the detailed model through "
                  "bowlib.sweep on a dask cluster; arrays indexed [length][tip width][tiller]"
-                 "[string mass] (limbs: without the string-mass index); null = not made",
+                 "[string mass] (limbs: without the string-mass index; their statics are "
+                 "bowlib.statics.draw_curve's with its default bars, the efficiency is the "
+                 "shot's, over the detailed model's own stored energy); null = not made",
         "command": ATLAS_COMMAND,
         "settings": model_settings(n),
         "fixed": dict(fixed, arrow_gr=arrow_mass(fixed) / u.GR),
@@ -407,10 +409,14 @@ class Atlas:
                 float(self.tip_width_in[j]), "tiller": self.tiller[k],
                 "string_gr": float(self.string_gr[m])}
 
-    def best(self, key: str = "speed", tiller: str | None = None, string_gr=None) -> dict:
-        """The grid point of the highest ``key`` ("speed" or "efficiency") [for one tiller
-        or string mass], with its speed and efficiency."""
+    def best(self, key: str = "speed", tiller: str | None = None, string_gr=None,
+             max_strain: float | None = None) -> dict:
+        """The grid point of the highest ``key`` ("speed" or "efficiency") [for one tiller,
+        one string mass, limbs whose full-draw strain is at most ``max_strain``], with its
+        speed, efficiency and strain."""
         a = getattr(self, key).copy()
+        if max_strain is not None:
+            a[~(self.limbs["strain"] <= max_strain)] = np.nan
         if tiller is not None:
             keep = np.zeros(len(self.tiller), bool)
             keep[self.tiller.index(tiller)] = True
@@ -422,7 +428,27 @@ class Atlas:
             a[..., mask] = np.nan
         idx = np.unravel_index(np.nanargmax(a), a.shape)
         return dict(self.point(*idx), speed_fps=float(self.speed[idx]),
-                    efficiency=float(self.efficiency[idx]), index=tuple(int(x) for x in idx))
+                    efficiency=float(self.efficiency[idx]),
+                    strain=float(self.limbs["strain"][idx[:3]]),
+                    index=tuple(int(x) for x in idx))
+
+    def optimum_lengths(self, string_gr, tips=None) -> list[dict]:
+        """Per tip width and tiller: the length of the fastest bow and of the most efficient
+        one (one string mass)."""
+        m = self.index(string_gr=string_gr)[3]
+        rows = []
+        for w in (self.tip_width_in if tips is None else tips):
+            j = self.index(tip_width_in=w)[1]
+            for k, t in enumerate(self.tiller):
+                v, e = self.speed[:, j, k, m], self.efficiency[:, j, k, m]
+                i, ie = int(np.nanargmax(v)), int(np.nanargmax(e))
+                rows.append({"tip_width_in": float(self.tip_width_in[j]), "tiller": t,
+                             "fastest_length_in": float(self.length_in[i]),
+                             "speed_fps": float(v[i]), "efficiency": float(e[i]),
+                             "strain": float(self.limbs["strain"][i, j, k]),
+                             "most_efficient_length_in": float(self.length_in[ie]),
+                             "best_efficiency": float(e[ie])})
+        return rows
 
     def string_slope(self) -> np.ndarray:
         """Loss of arrow speed per 10 gr of string, per design (least squares over the string
@@ -462,14 +488,16 @@ class Atlas:
 
 
 def plot_map(atlas: Atlas, key: str, tiller: str, string_gr=None, ax=None, levels=None,
-             label: str | None = None, cmap: str = "viridis", contour_fmt: str = "%.0f"):
-    """A heat map of one quantity over bow length (x) and tip width (y), with contour lines."""
+             label: str | None = None, cmap: str = "viridis", contour_fmt: str = "%.0f",
+             vmin=None, vmax=None, scale: float = 1.0):
+    """A heat map of one quantity (times ``scale``) over bow length (x) and tip width (y), with
+    contour lines at ``levels``; cells that could not be shot stay blank."""
     import matplotlib.pyplot as plt
     if ax is None:
         _, ax = plt.subplots(figsize=(6.5, 4.2))
-    z = atlas.map(key, tiller, string_gr).T
+    z = scale * atlas.map(key, tiller, string_gr).T
     L, W = atlas.length_in, atlas.tip_width_in
-    mesh = ax.pcolormesh(L, W, z, shading="nearest", cmap=cmap)
+    mesh = ax.pcolormesh(L, W, z, shading="nearest", cmap=cmap, vmin=vmin, vmax=vmax)
     cs = ax.contour(L, W, z, levels=levels if levels is not None else 8, colors="k",
                     linewidths=0.7)
     ax.clabel(cs, fmt=contour_fmt, fontsize=8)
