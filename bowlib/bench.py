@@ -8,7 +8,10 @@ machine and its load).
 * ``lumped`` — one simple-model shot (5 ms), the simple model's matching (1 s), Hickman, Marlow;
 * ``detailed`` — one default KL shot of the detailed model and its error against a converged
   reference; a 1 000-shot sweep (50 designs × 20 arrows) on all cores;
-* ``diagnosis`` — one diagnosis of a blind-trial recording (five arrows × three shots, let-down).
+* ``diagnosis`` — one diagnosis of a blind-trial recording (five arrows × three shots, let-down);
+* ``dask`` — the same 1 000-shot sweep on a dask.distributed LocalCluster (two single-threaded
+  worker processes, :func:`bowlib.cluster.local_cluster`) against the default process pool, in
+  one run, and the cluster's start-up.
 """
 
 from __future__ import annotations
@@ -180,8 +183,43 @@ def run_diagnosis(quick: bool) -> None:
     _print(bench_diagnose())
 
 
+def time_sweep_dask(workers: int = 2, repeats: int = 2) -> dict:
+    """The 1 000-shot sweep on a LocalCluster of ``workers`` single-threaded processes and on
+    the default process pool, alternately ``repeats`` times each: best wall times [s], the
+    cluster's start-up [s], and whether the two gave bit-identical arrow speeds."""
+    from .cluster import local_cluster
+    from .sweep import sweep
+    designs, arrows = sweep_designs()
+    t0 = time.perf_counter()
+    t_dask = t_pool = float("inf")
+    with local_cluster(workers) as client:
+        start = time.perf_counter() - t0
+        ex = client.get_executor()
+        sweep(designs[:2], arrows[:1], executor=ex, progress=False)     # imports in the workers
+        for _ in range(repeats):
+            t1 = time.perf_counter()
+            on_dask = sweep(designs, arrows, executor=ex, progress=False)
+            t_dask = min(t_dask, time.perf_counter() - t1)
+            t2 = time.perf_counter()
+            on_pool = sweep(designs, arrows, progress=False)
+            t_pool = min(t_pool, time.perf_counter() - t2)
+    return {"shots": len(designs) * len(arrows), "start_s": start, "dask_s": t_dask,
+            "pool_s": t_pool, "failed": len(on_dask.errors),
+            "identical": bool(np.array_equal(on_dask.arrow_speed, on_pool.arrow_speed,
+                                             equal_nan=True))}
+
+
+def run_dask(quick: bool) -> None:
+    r = time_sweep_dask()
+    print(f"dask sweep (best of 2, alternating): {r['shots']} shots on a 2-worker "
+          f"LocalCluster {r['dask_s']:.2f} s "
+          f"({1e3 * r['dask_s'] / r['shots']:.2f} ms per shot; cluster start-up "
+          f"{r['start_s']:.1f} s), default process pool {r['pool_s']:.2f} s; ratio "
+          f"{r['dask_s'] / r['pool_s']:.2f}; bit-identical: {r['identical']}")
+
+
 BENCHMARKS = {"statics": run_statics, "lumped": run_lumped, "detailed": run_detailed,
-              "diagnosis": run_diagnosis}
+              "diagnosis": run_diagnosis, "dask": run_dask}
 
 
 def main(argv=None) -> int:

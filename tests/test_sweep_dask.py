@@ -6,7 +6,6 @@ reports a shot that fails without giving up the sweep; the design atlas's code
 from __future__ import annotations
 
 import io
-import logging
 import math
 from concurrent.futures import Executor, Future
 from contextlib import redirect_stderr
@@ -15,10 +14,11 @@ import numpy as np
 import pytest
 
 distributed = pytest.importorskip("distributed")
-from distributed import Client, LocalCluster, get_task_stream  # noqa: E402
+from distributed import LocalCluster, get_task_stream  # noqa: E402
 
 from bowlib import units as u  # noqa: E402
 from bowlib.bow import preset  # noqa: E402
+from bowlib.cluster import local_cluster  # noqa: E402
 from bowlib.models import detailed as d  # noqa: E402
 from bowlib.paper import atlas  # noqa: E402
 from bowlib.statics import draw_curve  # noqa: E402
@@ -33,14 +33,22 @@ CHUNK = 2                                           # 9 shots -> 5 tasks
 
 @pytest.fixture(scope="module")
 def client():
-    """Two single-threaded worker processes (the results cross process boundaries, pickled),
-    no dashboard; closed at the end of the module."""
-    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=logging.ERROR)
-    c = Client(cluster)
-    yield c
-    c.close()
-    cluster.close()
+    """A LocalCluster of two single-threaded worker processes (the results cross process
+    boundaries, pickled), no dashboard; closed at the end of the module."""
+    with local_cluster(workers=2) as c:
+        yield c
+
+
+def test_local_cluster(client):
+    assert isinstance(client.cluster, LocalCluster)
+    assert len(client.scheduler_info()["workers"]) == 2
+    info = client.scheduler_info()["workers"].values()
+    assert all(w["nthreads"] == 1 for w in info)
+    env = client.run(lambda: __import__("os").environ.get("MALLOC_TRIM_THRESHOLD_"))
+    assert set(env.values()) == {None}                 # glibc's default (see bowlib.cluster)
+    with pytest.raises(ValueError, match="workers: must be at least 1"):
+        with local_cluster(workers=0):
+            pass
 
 
 class SerialExecutor(Executor):

@@ -9,7 +9,7 @@ weight (400 gr).  Each shot is the detailed model's, with the model's defaults (
 string), batched (:func:`bowlib.models.detailed.shoot_many`) through :func:`bowlib.sweep.sweep`.
 
 The whole grid runs on a dask.distributed cluster (a :class:`~distributed.LocalCluster` of two
-worker processes by default, or any scheduler): the designs are built and scaled there, then
+worker processes by default, :func:`bowlib.cluster.local_cluster`, or any scheduler): the designs are built and scaled there, then
 shot there.  The result is cached in ``book/data/atlas.json`` by::
 
     nice python -m bowlib.paper.atlas --out book/data/atlas.json
@@ -529,27 +529,30 @@ def main(argv: Sequence[str] | None = None) -> int:
         p.error(f"--workers: must be at least 1, got {args.workers}")
     if args.n is not None and args.n < 1:
         p.error(f"--n: must be at least 1, got {args.n}")
-    import logging
-    from dask.distributed import Client, LocalCluster
+    from contextlib import contextmanager
+
+    from distributed import Client
+
+    from ..cluster import local_cluster
+
+    @contextmanager
+    def remote(address):
+        client = Client(address)
+        try:
+            yield client
+        finally:
+            client.close()
+
     grid = SMALL_GRID if args.small else GRID
-    if args.scheduler:
-        cluster, client = None, Client(args.scheduler)
-    else:
-        cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.ERROR)
-        client = Client(cluster)
-    workers = len(client.scheduler_info()["workers"])
-    print(f"atlas: {grid.designs} designs ({grid.limbs} limbs × {len(grid.string_gr)} string "
-          f"masses) on {workers} dask workers",
-          file=sys.stderr)
-    try:
+    t0 = time.perf_counter()
+    with (remote(args.scheduler) if args.scheduler else local_cluster(args.workers)) as client:
+        workers = len(client.scheduler_info()["workers"])
+        print(f"atlas: {grid.designs} designs ({grid.limbs} limbs × {len(grid.string_gr)} "
+              f"string masses) on {workers} dask workers", file=sys.stderr)
         data = compute(grid, executor=client.get_executor(), n=args.n, chunk=args.chunk)
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
     data["run"]["workers"] = workers
-    data["run"]["scheduler"] = "local" if cluster is not None else "remote"
+    data["run"]["scheduler"] = "remote" if args.scheduler else "local"
+    data["run"]["command_s"] = round(time.perf_counter() - t0, 2)
     data["settings"]["git_commit"] = _git_commit()
     import dask
     import distributed
@@ -560,8 +563,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     r = data["run"]
     print(f"atlas: {r['designs_made']}/{r['designs']} designs shot, {len(data['errors'])} "
           f"errors; {r['wall_s']:.1f} s wall ({r['build_s']:.1f} s building {r['limbs']} limbs, "
-          f"{r['shoot_s']:.1f} s shooting), {r['designs_per_s']:.1f} designs/s",
-          file=sys.stderr)
+          f"{r['shoot_s']:.1f} s shooting), {r['designs_per_s']:.1f} designs/s; "
+          f"{r['command_s']:.1f} s with the cluster's start, the resolution check and its "
+          f"close", file=sys.stderr)
     text = json.dumps(data, separators=(",", ":"))
     if args.out is None:
         return 0
