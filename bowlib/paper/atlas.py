@@ -8,9 +8,9 @@ the riser, an 8 in rigid handle, braced at 6 in, every design scaled to 40 lb at
 weight (400 gr).  Each shot is the detailed model's, with the model's defaults (bars, integrator,
 string), batched (:func:`bowlib.models.detailed.shoot_many`) through :func:`bowlib.sweep.sweep`.
 
-The whole grid runs on a dask.distributed cluster (a :class:`~distributed.LocalCluster` of two
-worker processes by default, :func:`bowlib.cluster.local_cluster`, or any scheduler): the designs are built and scaled there, then
-shot there.  The result is cached in ``book/data/atlas.json`` by::
+The whole grid runs on a dask.distributed cluster (by default a LocalCluster of two worker
+processes, :func:`bowlib.cluster.local_cluster`, or any scheduler): the designs are built and
+scaled there, then shot there.  The result is cached in ``book/data/atlas.json`` by::
 
     nice python -m bowlib.paper.atlas --out book/data/atlas.json
 
@@ -373,7 +373,7 @@ def load_atlas(path: Path | str | None = None) -> dict:
                                 f"`{ATLAS_COMMAND}`") from None
 
 
-# --- reading an atlas ------------------------------------------------------------------------------
+# --- reading an atlas -----------------------------------------------------------------------------
 
 class Atlas:
     """An atlas (the dict of :func:`compute` or :func:`load_atlas`) as arrays, with the
@@ -507,7 +507,7 @@ def plot_map(atlas: Atlas, key: str, tiller: str, string_gr=None, ax=None, level
     return ax
 
 
-# --- command line ----------------------------------------------------------------------------------
+# --- command line ---------------------------------------------------------------------------------
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m bowlib.paper.atlas [--out PATH] [--workers K] [--scheduler ADDRESS] [--n N]
