@@ -13,4 +13,5 @@ chapters:
   - file: book/design_studies
   - file: book/diagnosis
   - file: book/explorer
+  - file: book/atlas
   - file: book/bibliography
