@@ -45,8 +45,9 @@ import numpy as np
 from . import units as u
 
 __all__ = [
-    "Bow", "Limb", "Material", "String", "Arrow", "BowFileError", "FILE_KEYS",
+    "Bow", "Limb", "Layer", "Material", "String", "Arrow", "BowFileError", "FILE_KEYS",
     "load", "loads", "dump", "dumps", "preset", "presets", "load_bow", "with_thickness_scale",
+    "layered_limb", "layered_reference",
 ]
 
 
@@ -63,11 +64,12 @@ UNITS: dict[str, dict[str, float]] = {
     "pressure": {"psi": u.PSI, "Pa": 1.0, "MPa": 1e6, "GPa": 1e9},
     "density": {"lb_ft3": u.LB_FT3, "kg_m3": 1.0, "g_cm3": 1e3},
     "fraction": {"": 1.0},
+    "layers": {},
 }
 
 # Archers' units, used when a file is written.
 WRITE_UNIT = {"length": "in", "mass": "gr", "force": "lbf", "pressure": "psi",
-              "density": "lb_ft3", "fraction": ""}
+              "density": "lb_ft3", "fraction": "", "layers": ""}
 
 
 @dataclass(frozen=True)
@@ -108,8 +110,31 @@ FILE_KEYS: tuple[KeySpec, ...] = (
     KeySpec("limb", "tip_mass", "mass", False,
             "extra point mass at each tip (overlay, nock), part of the limb's inertia; "
             "default 0"),
-    KeySpec("material", "E", "pressure", True, "modulus of elasticity along the grain"),
-    KeySpec("material", "density", "density", True, "density of the limb material"),
+    KeySpec("limb", "offset", "length", False,
+            "unstrung shape of the centre line beyond the set arc: its offset toward the string, "
+            "perpendicular to the limb (to the set arc), at each station (piecewise linear in s, "
+            "0 at s = 0); e.g. the neutral axis of a layered limb with a straight back and "
+            "tapering layers; default 0 everywhere"),
+    KeySpec("limb", "string_offset", "length", False,
+            "where the string is tied at the tip: its offset from the limb's centre line, "
+            "perpendicular to the limb, toward the belly (the string side); VirtualBow ties it "
+            "on the belly surface; default 0 (on the centre line, Kooi's convention)"),
+    KeySpec("limb", "layers", "layers", False,
+            "a layered section, [[limb.layers]] tables from the back to the belly, each with "
+            "name, E, density and a thickness table at the stations s (a thickness may be 0 "
+            "where the layer is absent).  EI(s) is the exact bending stiffness of the layered "
+            "rectangular section about its neutral axis (the E-weighted centroid), rhoA(s) the "
+            "sum of the layers'; the limb's centre line is the neutral axis.  With layers the "
+            "limb has no thickness key and [material] no E or density"),
+    KeySpec("limb.layers", "name", "text", False, "name of the layer"),
+    KeySpec("limb.layers", "E", "pressure", True, "modulus of elasticity of the layer"),
+    KeySpec("limb.layers", "density", "density", True, "density of the layer"),
+    KeySpec("limb.layers", "thickness", "length", True,
+            "thickness of the layer at each station s (piecewise linear, >= 0)"),
+    KeySpec("material", "E", "pressure", True,
+            "modulus of elasticity along the grain (not with [[limb.layers]])"),
+    KeySpec("material", "density", "density", True,
+            "density of the limb material (not with [[limb.layers]])"),
     KeySpec("material", "hysteresis", "fraction", False,
             "internal friction, rate independent: the fraction H of the energy put in while "
             "drawing that a slow draw and let-down loop loses.  E describes the draw (loading) "
@@ -139,6 +164,27 @@ _SECTIONS = ("bow", "limb", "material", "string", "arrow")
 # --- the design -----------------------------------------------------------------------------------
 
 @dataclass(frozen=True)
+class Layer:
+    """One layer of a layered limb (``[[limb.layers]]``), listed from the back to the belly.
+
+    Attributes
+    ----------
+    name : str
+    E : float
+        Modulus of elasticity [Pa].
+    density : float
+        Density [kg/m^3].
+    thickness : tuple of float
+        Thickness at each of the limb's stations ``Limb.s`` [m] (0 where the layer is absent).
+    """
+
+    name: str
+    E: float
+    density: float
+    thickness: tuple[float, ...]
+
+
+@dataclass(frozen=True)
 class Limb:
     """The working limb (one of two identical limbs).
 
@@ -149,15 +195,24 @@ class Limb:
     width : tuple of float
         Width at each station [m].
     thickness : tuple of float or None
-        Thickness at each station [m]; None with the circular-arc rule.
+        Thickness at each station [m]; None with the circular-arc rule; the sum of the layers'
+        with layers.
     thickness_rule : str
-        ``"table"`` or ``"circular-arc"``.
+        ``"table"``, ``"circular-arc"`` or ``"layers"``.
     thickness_at_handle, thickness_min : float
         Parameters of the circular-arc rule [m] (0 for a table).
     set : float
         Unstrung tip offset toward the string [m]; negative = reflex.
     tip_mass : float
         Extra mass at each tip [kg].
+    layers : tuple of Layer
+        A layered section, back to belly (``thickness_rule == "layers"``); empty otherwise.
+    offset : tuple of float or None
+        Offset of the unstrung centre line toward the string, perpendicular to the set arc, at
+        each station [m] (0 at s = 0); None: none.
+    string_offset : float
+        The string's attachment at the tip, off the centre line perpendicular to the limb toward
+        the belly [m]; 0 = on the centre line.
     """
 
     s: tuple[float, ...]
@@ -168,20 +223,85 @@ class Limb:
     thickness_min: float = 0.0
     set: float = 0.0
     tip_mass: float = 0.0
+    layers: tuple[Layer, ...] = ()
+    offset: tuple[float, ...] | None = None
+    string_offset: float = 0.0
 
     def width_at(self, s: Any) -> np.ndarray:
         """Width [m] at fractions ``s`` of the working limb."""
         return np.interp(s, self.s, self.width)
 
     def thickness_at(self, s: Any) -> np.ndarray:
-        """Thickness [m] at fractions ``s`` of the working limb."""
+        """Thickness [m] at fractions ``s`` of the working limb (all layers together)."""
         s = np.asarray(s, dtype=float)
-        if self.thickness_rule == "table":
+        if self.thickness_rule in ("table", "layers"):
             return np.interp(s, self.s, self.thickness)
         # circular-arc tiller: w t^3 = w0 t0^3 (1 - s), bounded below by thickness_min
         w0 = self.width[0]
         ratio = np.clip(1.0 - s, 0.0, None) * w0 / self.width_at(s)
         return np.maximum(self.thickness_at_handle * np.cbrt(ratio), self.thickness_min)
+
+    def offset_at(self, s: Any) -> np.ndarray:
+        """Offset of the unstrung centre line toward the string beyond the set arc [m]."""
+        s = np.asarray(s, dtype=float)
+        if self.offset is None:
+            return np.zeros_like(s)
+        return np.interp(s, self.s, self.offset)
+
+    def layer_section(self, s: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Of a layered limb at fractions ``s``: bending stiffness about the neutral axis
+        EI [N m^2], mass per length rhoA [kg/m], and the neutral axis's depth below the back
+        [m].  Exact for a rectangular layered section: with the layers' E_i, thickness h_i and
+        centroid depth z_i, A = sum E_i h_i, S = sum E_i h_i z_i, I = sum E_i (h_i^3/12 +
+        h_i z_i^2), the neutral axis is at S/A and EI = w (I - S^2/A)."""
+        s = np.asarray(s, dtype=float)
+        w = self.width_at(s)
+        top = np.zeros_like(s)
+        A = np.zeros_like(s)
+        S = np.zeros_like(s)
+        I = np.zeros_like(s)
+        m = np.zeros_like(s)
+        for layer in self.layers:
+            h = np.interp(s, self.s, layer.thickness)
+            z = top + 0.5 * h
+            A += layer.E * h
+            S += layer.E * h * z
+            I += layer.E * (h ** 3 / 12.0 + h * z * z)
+            m += layer.density * h
+            top = top + h
+        depth = S / A
+        return w * (I - S * depth), w * m, depth
+
+    def neutral_axis(self, s: Any) -> np.ndarray:
+        """Depth of the centre line (neutral axis) below the back [m]: half the thickness, or
+        for layers the E-weighted centroid."""
+        if self.thickness_rule == "layers":
+            return self.layer_section(s)[2]
+        return 0.5 * self.thickness_at(s)
+
+    def outer_fibre(self, s: Any) -> np.ndarray:
+        """Distance from the neutral axis to the farther surface [m] (for strains)."""
+        if self.thickness_rule == "layers":
+            d = self.layer_section(s)[2]
+            return np.maximum(d, self.thickness_at(s) - d)
+        return 0.5 * self.thickness_at(s)
+
+
+def layered_limb(s, width, layers, **kwargs) -> Limb:
+    """A :class:`Limb` with a layered section; its thickness table is the sum of the layers'."""
+    layers = tuple(layers)
+    total = tuple(float(sum(layer.thickness[i] for layer in layers)) for i in range(len(s)))
+    return Limb(s=tuple(s), width=tuple(width), thickness=total, thickness_rule="layers",
+                layers=layers, **kwargs)
+
+
+def layered_reference(limb: Limb) -> tuple[float, float]:
+    """Effective modulus 12 EI/(w t^3) and density rhoA/(w t) of a layered section at the
+    handle: a layered bow's ``Material.E`` and ``Material.density`` (scaling them scales every
+    layer)."""
+    EI, rhoA, _ = limb.layer_section(0.0)
+    w, t = float(limb.width[0]), float(limb.thickness[0])
+    return float(12.0 * EI / (w * t ** 3)), float(rhoA / (w * t))
 
 
 @dataclass(frozen=True)
@@ -191,9 +311,12 @@ class Material:
     Attributes
     ----------
     E : float
-        Modulus of elasticity along the grain [Pa].
+        Modulus of elasticity along the grain [Pa].  For a layered limb the effective modulus
+        of the section at the handle (:func:`layered_reference`); the layers' moduli are scaled
+        by ``E / layered_reference(limb)[0]`` (1 as read from a file).
     density : float
-        Density [kg/m^3].
+        Density [kg/m^3]; for a layered limb the effective density at the handle, scaling the
+        layers' densities likewise.
     hysteresis : float
         Rate-independent internal friction: fraction of the draw energy lost in a slow draw and
         let-down loop [-].
@@ -313,7 +436,9 @@ def _split_key(section: str, key: str) -> tuple[KeySpec, float]:
         return next(k for k in specs if k.name == "thickness"), 1.0
     known = []
     for spec in specs:
-        if spec.dimension in ("text", "fraction"):
+        if spec.dimension == "layers":
+            known.append("[[limb.layers]]")
+        elif spec.dimension in ("text", "fraction"):
             known.append(spec.name)
         else:
             known.append(spec.name + "_" + WRITE_UNIT[spec.dimension])
@@ -352,6 +477,12 @@ def from_dict(data: dict[str, Any], default_name: str = "unnamed") -> Bow:
         else:
             items = [("", top_key, top_val)]
         for section, key, val in items:
+            if section == "limb" and key == "layers":
+                if ("limb", "layers") in values:
+                    raise BowFileError("[limb] layers: given twice")
+                values[("limb", "layers")] = _layers(val)
+                where[("limb", "layers")] = "[[limb.layers]]"
+                continue
             spec, factor = _split_key(section, key)
             w = _where(section, key)
             ident = (section, spec.name)
@@ -367,7 +498,7 @@ def from_dict(data: dict[str, Any], default_name: str = "unnamed") -> Bow:
                     raise BowFileError(f"{w}: expected \"circular-arc\" (or use thickness_in "
                                        f"with a list), got {val!r}")
                 values[ident] = "circular-arc"
-            elif section == "limb" and spec.name in ("s", "width", "thickness"):
+            elif section == "limb" and spec.name in ("s", "width", "thickness", "offset"):
                 values[ident] = tuple(x * factor for x in _numbers(val, w))
             else:
                 values[ident] = _number(val, w) * factor
@@ -382,8 +513,35 @@ def from_dict(data: dict[str, Any], default_name: str = "unnamed") -> Bow:
     def opt(section: str, name: str, default: Any) -> Any:
         return values.get((section, name), default)
 
-    thickness = need("limb", "thickness")
-    if thickness == "circular-arc":
+    extra = dict(set=opt("limb", "set", 0.0), tip_mass=opt("limb", "tip_mass", 0.0),
+                 offset=opt("limb", "offset", None),
+                 string_offset=opt("limb", "string_offset", 0.0))
+    hyst, damp = opt("material", "hysteresis", 0.0), opt("material", "damping", 0.0)
+    if ("limb", "layers") in values:
+        for name in ("thickness", "thickness_at_handle", "thickness_min"):
+            if ("limb", name) in values:
+                raise BowFileError(f"{where[('limb', name)]}: not with [[limb.layers]] (each "
+                                   f"layer has its thickness table)")
+        for name in ("E", "density"):
+            if ("material", name) in values:
+                raise BowFileError(f"{where[('material', name)]}: not with [[limb.layers]] "
+                                   f"(each layer has its {name})")
+        layers = values[("limb", "layers")]
+        s = need("limb", "s")
+        for i, layer in enumerate(layers):
+            if len(layer.thickness) != len(s):
+                raise BowFileError(f"[[limb.layers]] {i + 1} ({layer.name}) thickness_in: has "
+                                   f"{len(layer.thickness)} values but [limb] s has {len(s)}")
+        limb = layered_limb(s, need("limb", "width"), layers, **extra)
+        _check_layers(limb)
+        E_ref, rho_ref = layered_reference(limb)
+        material = Material(E=E_ref, density=rho_ref, hysteresis=hyst, damping=damp)
+    else:
+        material = None
+    thickness = None if material is not None else need("limb", "thickness")
+    if material is not None:
+        pass
+    elif thickness == "circular-arc":
         for name in ("thickness_at_handle", "thickness_min"):
             if ("limb", name) not in values:
                 raise BowFileError(f"[limb] {name}_in: missing (required with "
@@ -391,29 +549,80 @@ def from_dict(data: dict[str, Any], default_name: str = "unnamed") -> Bow:
         limb = Limb(s=need("limb", "s"), width=need("limb", "width"), thickness=None,
                     thickness_rule="circular-arc",
                     thickness_at_handle=values[("limb", "thickness_at_handle")],
-                    thickness_min=values[("limb", "thickness_min")],
-                    set=opt("limb", "set", 0.0), tip_mass=opt("limb", "tip_mass", 0.0))
+                    thickness_min=values[("limb", "thickness_min")], **extra)
     else:
         for name in ("thickness_at_handle", "thickness_min"):
             if ("limb", name) in values:
                 raise BowFileError(f"{where[('limb', name)]}: only used with "
                                    f"thickness = \"circular-arc\"")
         limb = Limb(s=need("limb", "s"), width=need("limb", "width"), thickness=thickness,
-                    set=opt("limb", "set", 0.0), tip_mass=opt("limb", "tip_mass", 0.0))
+                    **extra)
+    if material is None:
+        material = Material(E=need("material", "E"), density=need("material", "density"),
+                            hysteresis=hyst, damping=damp)
     bow = Bow(
         name=opt("", "name", default_name),
         length=need("bow", "length"), handle=need("bow", "handle"),
         brace=need("bow", "brace"), draw=need("bow", "draw"),
         limb=limb,
-        material=Material(E=need("material", "E"), density=need("material", "density"),
-                          hysteresis=opt("material", "hysteresis", 0.0),
-                          damping=opt("material", "damping", 0.0)),
+        material=material,
         string=String(mass=need("string", "mass"), EA=opt("string", "EA", math.inf),
                       centre_mass=opt("string", "centre_mass", 0.0)),
         arrow=Arrow(mass=need("arrow", "mass")),
     )
     validate(bow)
     return bow
+
+
+def _layers(value: Any) -> tuple[Layer, ...]:
+    """Parse the ``[[limb.layers]]`` tables."""
+    if not isinstance(value, list) or not value or not all(isinstance(v, dict) for v in value):
+        raise BowFileError("[limb] layers: expected one or more [[limb.layers]] tables, got "
+                           f"{value!r}")
+    layers = []
+    for i, table in enumerate(value):
+        label = f"[[limb.layers]] {i + 1}"
+        got: dict[str, Any] = {}
+        for key, val in table.items():
+            spec, factor = _split_key("limb.layers", key)
+            w = f"{label} {key}"
+            if spec.name in got:
+                raise BowFileError(f"{w}: given twice")
+            if spec.dimension == "text":
+                if not isinstance(val, str):
+                    raise BowFileError(f"{w}: expected text, got {val!r}")
+                got[spec.name] = val
+            elif spec.name == "thickness":
+                got[spec.name] = tuple(x * factor for x in _numbers(val, w))
+            else:
+                got[spec.name] = _number(val, w) * factor
+        for name, unit in (("E", "psi"), ("density", "lb_ft3"), ("thickness", "in")):
+            if name not in got:
+                raise BowFileError(f"{label} {name}_{unit}: missing")
+        layers.append(Layer(name=got.get("name", f"layer {i + 1}"), E=got["E"],
+                            density=got["density"], thickness=got["thickness"]))
+    return tuple(layers)
+
+
+def _check_layers(limb: Limb) -> None:
+    for i, layer in enumerate(limb.layers):
+        label = f"[[limb.layers]] {i + 1} ({layer.name})"
+        if not (math.isfinite(layer.E) and layer.E > 0):
+            raise BowFileError(f"{label} E_psi: must be positive, got {layer.E / u.PSI:g} psi")
+        if not (math.isfinite(layer.density) and layer.density > 0):
+            raise BowFileError(f"{label} density_lb_ft3: must be positive, got "
+                               f"{layer.density / u.LB_FT3:g} lb/ft^3")
+        if len(layer.thickness) != len(limb.s):
+            raise BowFileError(f"{label} thickness_in: has {len(layer.thickness)} values but "
+                               f"[limb] s has {len(limb.s)}")
+        for j, t in enumerate(layer.thickness):
+            if not (math.isfinite(t) and t >= 0):
+                raise BowFileError(f"{label} thickness_in[{j}]: must not be negative, got "
+                                   f"{t / u.IN:g} in")
+    for j, t in enumerate(limb.thickness):
+        if not t > 0:
+            raise BowFileError(f"[[limb.layers]] thickness_in[{j}]: the layers together have "
+                               f"no thickness at s = {limb.s[j]:g}")
 
 
 def validate(bow: Bow) -> None:
@@ -454,6 +663,11 @@ def validate(bow: Bow) -> None:
         if limb.thickness is None:
             raise BowFileError("[limb] thickness_in: missing")
         tables["thickness_in"] = limb.thickness
+    elif limb.thickness_rule == "layers":
+        if not limb.layers:
+            raise BowFileError("[limb] layers: thickness_rule \"layers\" without layers")
+        _check_layers(limb)
+        tables["thickness_in"] = limb.thickness
     elif limb.thickness_rule == "circular-arc":
         positive(limb.thickness_at_handle, "[limb] thickness_at_handle_in")
         positive(limb.thickness_min, "[limb] thickness_min_in")
@@ -468,6 +682,27 @@ def validate(bow: Bow) -> None:
         for i, v in enumerate(table):
             if not (math.isfinite(v) and v > 0):
                 raise BowFileError(f"[limb] {key}[{i}]: must be positive, got {v / u.IN:g} in")
+    if limb.thickness_rule != "layers" and limb.layers:
+        raise BowFileError("[limb] layers: given with a thickness table or rule")
+    if limb.offset is not None:
+        if len(limb.offset) != len(s):
+            raise BowFileError(f"[limb] offset_in: has {len(limb.offset)} values but s has "
+                               f"{len(s)}; the tables must have the same length")
+        if not all(math.isfinite(v) for v in limb.offset):
+            raise BowFileError("[limb] offset_in: must be finite numbers")
+        if limb.offset[0] != 0.0:
+            raise BowFileError(f"[limb] offset_in[0]: must be 0 (the centre line starts on the "
+                               f"limb line), got {limb.offset[0] / u.IN:g} in")
+        L = bow.limb_length
+        for i in range(1, len(s)):
+            slope = (limb.offset[i] - limb.offset[i - 1]) / ((s[i] - s[i - 1]) * L)
+            if abs(slope) > 0.5:
+                raise BowFileError(f"[limb] offset_in[{i}]: the centre line turns too steeply "
+                                   f"(slope {slope:.2f} between s = {s[i - 1]:g} and {s[i]:g}; "
+                                   f"at most 0.5)")
+    if not (math.isfinite(limb.string_offset) and abs(limb.string_offset) < 0.25 * bow.limb_length):
+        raise BowFileError(f"[limb] string_offset_in: must be a finite offset smaller than a "
+                           f"quarter of the working limb, got {limb.string_offset / u.IN:g} in")
     if not math.isfinite(limb.set):
         raise BowFileError("[limb] set_in: must be a finite number")
     if abs(limb.set) >= 0.5 * bow.limb_length:
@@ -535,6 +770,8 @@ def dumps(bow: Bow) -> str:
              "width_in = [" + ", ".join(_fmt(x / u.IN) for x in limb.width) + "]"]
     if limb.thickness_rule == "table":
         lines.append("thickness_in = [" + ", ".join(_fmt(x / u.IN) for x in limb.thickness) + "]")
+    elif limb.thickness_rule == "layers":
+        pass
     else:
         lines += ['thickness = "circular-arc"',
                   f"thickness_at_handle_in = {_fmt(limb.thickness_at_handle / u.IN)}",
@@ -543,8 +780,23 @@ def dumps(bow: Bow) -> str:
         lines.append(f"set_in = {_fmt(limb.set / u.IN)}")
     if limb.tip_mass:
         lines.append(f"tip_mass_gr = {_fmt(limb.tip_mass / u.GR)}")
-    lines += ["", "[material]", f"E_psi = {_fmt(bow.material.E / u.PSI)}",
-              f"density_lb_ft3 = {_fmt(bow.material.density / u.LB_FT3)}"]
+    if limb.offset is not None:
+        lines.append("offset_in = [" + ", ".join(_fmt(x / u.IN) for x in limb.offset) + "]")
+    if limb.string_offset:
+        lines.append(f"string_offset_in = {_fmt(limb.string_offset / u.IN)}")
+    if limb.thickness_rule == "layers":
+        E_ref, rho_ref = layered_reference(limb)
+        fE, frho = bow.material.E / E_ref, bow.material.density / rho_ref
+        for layer in limb.layers:
+            lines += ["", "[[limb.layers]]", f"name = {_toml_str(layer.name)}",
+                      f"E_psi = {_fmt(layer.E * fE / u.PSI)}",
+                      f"density_lb_ft3 = {_fmt(layer.density * frho / u.LB_FT3)}",
+                      "thickness_in = [" + ", ".join(_fmt(x / u.IN) for x in layer.thickness)
+                      + "]"]
+        lines += ["", "[material]"]
+    else:
+        lines += ["", "[material]", f"E_psi = {_fmt(bow.material.E / u.PSI)}",
+                  f"density_lb_ft3 = {_fmt(bow.material.density / u.LB_FT3)}"]
     if bow.material.hysteresis:
         lines.append(f"hysteresis = {_fmt(bow.material.hysteresis)}")
     if bow.material.damping:
@@ -599,6 +851,16 @@ def load_bow(name_or_path: str | Path | Bow) -> Bow:
 def with_thickness_scale(bow: Bow, factor: float) -> Bow:
     """The same design with every thickness multiplied by ``factor``."""
     limb = bow.limb
+    if limb.thickness_rule == "layers":
+        layers = tuple(dataclasses.replace(layer, thickness=tuple(t * factor
+                                                                  for t in layer.thickness))
+                       for layer in limb.layers)
+        new = dataclasses.replace(limb, layers=layers,
+                                  thickness=tuple(t * factor for t in limb.thickness),
+                                  offset=None if limb.offset is None else
+                                  tuple(x * factor for x in limb.offset),
+                                  string_offset=limb.string_offset * factor)
+        return dataclasses.replace(bow, limb=new)
     if limb.thickness_rule == "table":
         new = dataclasses.replace(limb, thickness=tuple(t * factor for t in limb.thickness))
     else:

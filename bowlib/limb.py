@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .bow import Bow
+from .bow import Bow, layered_reference
 
 __all__ = ["EI", "rhoA", "limb_mass", "SmallDeflection", "small_deflection", "grid"]
 
@@ -21,22 +21,39 @@ def grid(bow: Bow, n: int = 2001) -> np.ndarray:
 
 
 def EI(bow: Bow, s: np.ndarray) -> np.ndarray:
-    """Bending stiffness E·w·t³/12 [N m²] at arc lengths ``s`` [m] (rectangular section)."""
+    """Bending stiffness E·w·t³/12 [N m²] at arc lengths ``s`` [m] (rectangular section).
+
+    A layered limb (``[[limb.layers]]``): the exact stiffness of the layered rectangular section
+    about its neutral axis (:meth:`bowlib.bow.Limb.layer_section`), times
+    ``material.E / layered_reference(limb)[0]`` (1 unless the modulus was scaled)."""
     frac = np.asarray(s, dtype=float) / bow.limb_length
+    if bow.limb.thickness_rule == "layers":
+        E_ref, _ = layered_reference(bow.limb)
+        return bow.limb.layer_section(frac)[0] * (bow.material.E / E_ref)
     w = bow.limb.width_at(frac)
     t = bow.limb.thickness_at(frac)
     return bow.material.E * w * t**3 / 12.0
 
 
 def rhoA(bow: Bow, s: np.ndarray) -> np.ndarray:
-    """Mass per unit length ρ·w·t [kg/m] at arc lengths ``s`` [m]."""
+    """Mass per unit length ρ·w·t [kg/m] at arc lengths ``s`` [m] (layers: the sum of the
+    layers', times ``material.density / layered_reference(limb)[1]``)."""
     frac = np.asarray(s, dtype=float) / bow.limb_length
+    if bow.limb.thickness_rule == "layers":
+        _, rho_ref = layered_reference(bow.limb)
+        return bow.limb.layer_section(frac)[1] * (bow.material.density / rho_ref)
     return bow.material.density * bow.limb.width_at(frac) * bow.limb.thickness_at(frac)
 
 
 def thickness(bow: Bow, s: np.ndarray) -> np.ndarray:
     """Thickness [m] at arc lengths ``s`` [m]."""
     return bow.limb.thickness_at(np.asarray(s, dtype=float) / bow.limb_length)
+
+
+def outer_fibre(bow: Bow, s: np.ndarray) -> np.ndarray:
+    """Distance from the neutral axis to the farther surface [m] at arc lengths ``s`` [m]
+    (half the thickness unless layered)."""
+    return bow.limb.outer_fibre(np.asarray(s, dtype=float) / bow.limb_length)
 
 
 def limb_mass(bow: Bow, n: int = 4001) -> float:

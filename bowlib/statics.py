@@ -12,7 +12,11 @@ Geometry (one half of the bow, by symmetry): the limb line is the y axis, the ha
 the origin, the unstrung limb starts at ``(0, handle/2)`` and the string centre is at ``(b, 0)``
 where ``b`` is the draw (brace height when braced).  Angles ``theta_j`` of the bars are measured
 from the y axis toward the archer (+x).  The half string runs straight from the tip to the string
-centre; its tension is ``T``.
+centre; its tension is ``T``.  It is tied at the tip node, or ``[limb] string_offset_in`` off it
+perpendicular to the last bar toward the belly (VirtualBow ties it on the belly surface).  The
+unstrung limb is straight, a circular arc (``set_in``), and/or offset by ``[limb] offset_in``
+(e.g. the neutral axis of a layered limb with a straight back): bar j then lies along the chord
+of the unstrung centre line over it.
 """
 
 from __future__ import annotations
@@ -66,6 +70,9 @@ class Chain:
     node_mass : ndarray, shape (n + 1,)
         Limb mass lumped at nodes 0 … n (node 0 sits on the handle); the tip mass is in the last
         [kg].
+    string_offset : float
+        The string's attachment off the tip node, perpendicular to the last bar toward the belly
+        (+x when the bar is along +y) [m] (``[limb] string_offset_in``).
     """
 
     n: int
@@ -77,6 +84,7 @@ class Chain:
     EI_joint: np.ndarray
     t_joint: np.ndarray
     node_mass: np.ndarray
+    string_offset: float = 0.0
 
     def theta0(self) -> np.ndarray:
         """Bar angles of the unstrung limb [rad]."""
@@ -94,6 +102,16 @@ class Chain:
         """Tip position (x, y) [m]."""
         return (self.h * float(np.sum(np.sin(theta))),
                 self.y0 + self.h * float(np.sum(np.cos(theta))))
+
+    def string_point(self, theta: np.ndarray) -> tuple[float, float]:
+        """Where the string is tied (x, y) [m]: the tip, moved by ``string_offset``
+        perpendicular to the last bar toward the belly."""
+        x, y = self.tip(theta)
+        e = self.string_offset
+        if e:
+            x += e * math.cos(theta[-1])
+            y -= e * math.sin(theta[-1])
+        return x, y
 
     def moments(self, theta: np.ndarray) -> np.ndarray:
         """Bending moment in each joint spring [N m]."""
@@ -165,6 +183,12 @@ def discretise(bow: Bow, n: int = DEFAULT_N) -> Chain:
     k = 1.0 / flex
     kappa0 = set_curvature(bow.limb.set, L)
     phi0 = kappa0 * (hi - lo)
+    if bow.limb.offset is not None:
+        # the unstrung centre line: the set arc plus the offset perpendicular to it; bar j lies
+        # along the chord of the offset over it, turned by the arc's angle at its midpoint
+        off = bow.limb.offset_at(np.arange(n + 1) / n)
+        theta0 = kappa0 * (s_joint + 0.5 * h) + np.arctan(np.diff(off) / h)
+        phi0 = np.diff(theta0, prepend=0.0)
     # lumped masses: node j carries the limb over [s_j - h/2, s_j + h/2] ∩ [0, L]
     s_node = np.arange(n + 1) * h
     lo_m = np.maximum(s_node - 0.5 * h, 0.0)
@@ -174,8 +198,9 @@ def discretise(bow: Bow, n: int = DEFAULT_N) -> Chain:
     node_mass = np.sum(_GAUSS_W[None, :] * _limb.rhoA(bow, pts_m), axis=1) * half_m
     node_mass[-1] += bow.limb.tip_mass
     return Chain(n=n, h=h, y0=0.5 * bow.handle, k=k, phi0=phi0, s_joint=s_joint,
-                 EI_joint=_limb.EI(bow, s_joint), t_joint=_limb.thickness(bow, s_joint),
-                 node_mass=node_mass)
+                 EI_joint=_limb.EI(bow, s_joint),
+                 t_joint=2.0 * _limb.outer_fibre(bow, s_joint),
+                 node_mass=node_mass, string_offset=bow.limb.string_offset)
 
 
 # --- Newton solvers -------------------------------------------------------------------------------
@@ -210,6 +235,7 @@ def _newton(fun, q: np.ndarray, scale: np.ndarray, tol: float = 1e-11, maxiter: 
 
 def _brace_system(chain: Chain, height: float):
     h = chain.h
+    e = chain.string_offset
     HU = chain.hessian_U()
     diag = np.arange(chain.n)
 
@@ -217,22 +243,28 @@ def _brace_system(chain: Chain, height: float):
         theta, T = q[:-1], q[-1]
         gU = chain.grad_U(theta)
         s, c = np.sin(theta), np.cos(theta)
-        # vertical tip force T downward: potential T * y_tip
+        # vertical string force T downward at the string point P: potential T * y_P
+        dPx, dPy = h * c, -h * s
+        dPx[-1] -= e * s[-1]
+        dPy[-1] -= e * c[-1]
         r = np.empty(chain.n + 1)
-        r[:-1] = gU - T * h * s
-        r[-1] = h * np.sum(s) - height
+        r[:-1] = gU + T * dPy
+        r[-1] = h * np.sum(s) + e * c[-1] - height
         J = np.empty((chain.n + 1, chain.n + 1))
         J[:-1, :-1] = HU
         J[diag, diag] -= T * h * c
-        J[:-1, -1] = -h * s
-        J[-1, :-1] = h * c
         J[-1, -1] = 0.0
+        J[chain.n - 1, chain.n - 1] += T * e * s[-1]
+        J[:-1, -1] = dPy
+        J[-1, :-1] = dPx
         return r, J
     return fun
 
 
 def _draw_system(chain: Chain, b: float, l0: float, EA: float):
     h = chain.h
+    e = chain.string_offset
+    last = chain.n - 1
     HU = chain.hessian_U()
     diag = np.arange(chain.n)
     G = np.empty((chain.n, 2))
@@ -242,17 +274,20 @@ def _draw_system(chain: Chain, b: float, l0: float, EA: float):
         theta, T = q[:-1], q[-1]
         gU = chain.grad_U(theta)
         s, c = np.sin(theta), np.cos(theta)
-        dx = h * np.sum(s) - b
-        dy = chain.y0 + h * np.sum(c)
+        dx = h * np.sum(s) + e * c[-1] - b              # string point minus centre
+        dy = chain.y0 + h * np.sum(c) - e * s[-1]
         ls = math.hypot(dx, dy)
-        G[:, 0] = h * c                                 # d r_tip / d theta_i
+        G[:, 0] = h * c                                 # d r_string_point / d theta_i
         G[:, 1] = -h * s
+        G[last, 0] -= e * s[-1]
+        G[last, 1] -= e * c[-1]
         g = (G[:, 0] * dx + G[:, 1] * dy) / ls          # d ls / d theta_i
         r = np.empty(chain.n + 1)
         r[:-1] = gU + T * g
         r[-1] = ls - l0 * (1.0 + T * inv_EA)
         H = (G @ G.T - np.outer(g, g)) / ls
         H[diag, diag] += (-h * s * dx - h * c * dy) / ls
+        H[last, last] += e * (-c[-1] * dx + s[-1] * dy) / ls
         J = np.empty((chain.n + 1, chain.n + 1))
         J[:-1, :-1] = HU + T * H
         J[:-1, -1] = g
@@ -329,12 +364,14 @@ class DrawCurve:
     bow : Bow
     chain : Chain
     string_rest_length : float
-        Unstretched length of the whole string (tip to tip, on the limb centre line) [m].
+        Unstretched length of the whole string (between the points where it is tied: on the
+        limb centre line at the tips unless ``[limb] string_offset_in``) [m].
     draw, force, tension, energy, max_strain : ndarray
         Per draw position: draw [m], draw force [N], string tension [N], elastic energy stored
         relative to brace [J], largest limb strain [-].
     tip : ndarray, shape (points, 2)
-        Tip position [m].
+        Limb tip position [m] (the string is tied ``chain.string_offset`` from it, see
+        :meth:`Chain.string_point`).
     theta : ndarray, shape (points, n)
         Bar angles at each draw position [rad].
     brace_energy : float
@@ -403,7 +440,7 @@ def _initial_brace_guess(chain: Chain, bow: Bow) -> np.ndarray:
     s_mid = (np.arange(chain.n) + 0.5) * chain.h
     slope = np.interp(s_mid, sd.s, sd.x1)
     theta0 = chain.theta0()
-    x0 = chain.h * np.sum(np.sin(theta0))
+    x0 = chain.string_point(theta0)[0]
     scale = (bow.brace - x0) / (chain.h * np.sum(slope))
     theta = theta0 + scale * slope
     # moment balance at the root for the vertical string force: k0 dphi0 = T x_tip
@@ -439,7 +476,7 @@ MAX_BRACE_STRETCH = 0.05   # a string that stretches more than 5 % when braced i
 
 
 def _rest_half_length(chain: Chain, theta: np.ndarray, T: float, EA: float) -> float:
-    ls = chain.tip(theta)[1]
+    ls = chain.string_point(theta)[1]
     return ls if math.isinf(EA) else ls / (1.0 + T / EA)
 
 
@@ -507,8 +544,9 @@ def draw_curve(bow: Bow, n: int = DEFAULT_N, points: int = DEFAULT_POINTS,
         thetas[i] = qi[:-1]
         tensions[i] = qi[-1]
     tips = np.array([chain.tip(th) for th in thetas])
-    ls = np.hypot(tips[:, 0] - draws, tips[:, 1])
-    force = 2.0 * tensions * (draws - tips[:, 0]) / ls
+    pts = np.array([chain.string_point(th) for th in thetas])
+    ls = np.hypot(pts[:, 0] - draws, pts[:, 1])
+    force = 2.0 * tensions * (draws - pts[:, 0]) / ls
     energy = np.array([2.0 * (chain.strain_energy(th) + _string_energy(t, l0, EA))
                        for th, t in zip(thetas, tensions)]) - brace_energy
     strain = np.array([chain.max_strain(th) for th in thetas])
@@ -542,7 +580,7 @@ def letdown_curve(curve: DrawCurve) -> np.ndarray:
     chain = curve.chain
     down = Chain(n=chain.n, h=chain.h, y0=chain.y0, k=chain.k * (1.0 - H), phi0=chain.phi0,
                  s_joint=chain.s_joint, EI_joint=chain.EI_joint, t_joint=chain.t_joint,
-                 node_mass=chain.node_mass)
+                 node_mass=chain.node_mass, string_offset=chain.string_offset)
     l0 = 0.5 * curve.string_rest_length
     scale = np.append(np.ones(chain.n), max(curve.brace_tension, 1.0))
     force = np.empty_like(curve.force)
@@ -553,7 +591,7 @@ def letdown_curve(curve: DrawCurve) -> np.ndarray:
         if not ok or q[-1] < 0:
             raise StaticsError(f"[material] hysteresis: no let-down equilibrium at "
                                f"{b / u.IN:.2f} in")
-        tx, ty = down.tip(q[:-1])
+        tx, ty = down.string_point(q[:-1])
         force[i] = max(2.0 * q[-1] * (b - tx) / math.hypot(b - tx, ty), 0.0)
     return force
 

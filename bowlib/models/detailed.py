@@ -134,6 +134,7 @@ class _Problem:
     Mcc: float                # mass at the centre: half arrow + half centre mass + mh/3 [kg]
     m_centre: float           # half centre mass [kg]
     l0: float                 # rest length of the half string [m]
+    e: float                  # string tied this far off the tip, toward the belly [m]
     EA: float                 # axial stiffness [N] (inf: inextensible)
     c_h: float                # hysteresis factor c
     beta: float               # Kelvin–Voigt time constant [s]
@@ -229,7 +230,8 @@ def _problem(bow: Bow, arrow_mass: float, n: int, curve: DrawCurve | None = None
                         / mean_force)
     return _Problem(bow=bow, curve=curve, arrow_mass=arrow_mass, n=n, h=chain.h, y0=chain.y0,
                     kb=kb, phi0=chain.phi0, h2S=h2S, node_m=node_m, mh=mh, Mcc=Mcc,
-                    m_centre=m_centre, l0=l0, EA=EA, c_h=c_h, beta=beta, q0=q0,
+                    m_centre=m_centre, l0=l0, e=bow.limb.string_offset, EA=EA, c_h=c_h,
+                    beta=beta, q0=q0,
                     potential_brace=potential_brace, U_full=U_full_k / (1.0 + c_h),
                     U_brace=U_brace_k / (1.0 + c_h), draw_loss=draw_loss, omega_max=omega,
                     t_scale=t_scale)
@@ -257,6 +259,7 @@ class _Batch:
         self.m_arrow = col("arrow_mass")
         self.m_centre = col("m_centre")
         self.l0 = col("l0")
+        self.e = col("e")
         self.EA = col("EA")
         self.inext = np.isinf(self.EA)
         self.EA_fin = np.where(self.inext, 1.0, self.EA)
@@ -326,15 +329,18 @@ def _bend(th: np.ndarray, phi0: np.ndarray) -> np.ndarray:
 
 
 def _geometry(b: _Batch, q: np.ndarray):
-    """Sines, cosines, string vector (tip minus centre) and the constraint gradient G."""
+    """Sines, cosines, string vector (string point minus centre) and the constraint gradient G.
+    The string point is the tip, moved ``e`` (``[limb] string_offset_in``) perpendicular to the
+    last bar toward the belly."""
     n = b.n
     th = q[:, :n]
     s, c = np.sin(th), np.cos(th)
     hs, hc = b.hcol * s, b.hcol * c
-    dx = hs.sum(axis=1) - q[:, n]
-    dy = b.y0 + hc.sum(axis=1)
+    dx = hs.sum(axis=1) + b.e * c[:, -1] - q[:, n]
+    dy = b.y0 + hc.sum(axis=1) - b.e * s[:, -1]
     G = np.empty_like(q)
     G[:, :n] = dx[:, None] * hc - dy[:, None] * hs
+    G[:, n - 1] -= b.e * (dx * s[:, -1] + dy * c[:, -1])
     G[:, n] = -dx
     return th, s, c, hs, hc, dx, dy, G
 
@@ -418,7 +424,13 @@ def _rhs(b: _Batch, q: np.ndarray, v: np.ndarray):
     ls = np.hypot(dx, dy)
     vtx = (hc * w).sum(axis=1)
     vty = -(hs * w).sum(axis=1)
-    gamma = (vtx - vc) ** 2 + vty ** 2 + dx * atx + dy * aty
+    # the string point, off the tip by e: its velocity and centripetal acceleration
+    wn = w[:, -1]
+    vpx = vtx - b.e * wn * s[:, -1]
+    vpy = vty - b.e * wn * c[:, -1]
+    apx = atx - b.e * wn * wn * c[:, -1]
+    apy = aty + b.e * wn * wn * s[:, -1]
+    gamma = (vpx - vc) ** 2 + vpy ** 2 + dx * apx + dy * apy
     if b.all_inext:
         rhs[:, N] = -gamma
     else:
@@ -654,6 +666,8 @@ class Motion:
         Relative error of the energy balance at exit, (Σ parts − stored energy) / stored energy.
     h, y0 : float
         Bar length and the y of the limb root [m] (to draw the limb).
+    string_offset : float
+        Where the string is tied, off the tip toward the belly [m].
     """
 
     shot: Shot
@@ -667,6 +681,7 @@ class Motion:
     energy_error: float
     h: float
     y0: float
+    string_offset: float = 0.0
 
     def limb(self, i: int) -> np.ndarray:
         """Limb node positions at sample ``i``, shape (n + 1, 2) [m] (upper limb)."""
@@ -678,8 +693,10 @@ class Motion:
         return pts
 
     def string(self, i: int) -> np.ndarray:
-        """The half string at sample ``i``: tip and centre, shape (2, 2) [m]."""
-        return np.array([self.limb(i)[-1], [self.centre[i], 0.0]])
+        """The half string at sample ``i``: where it is tied and the centre, shape (2, 2) [m]."""
+        tip = self.limb(i)[-1]
+        e, th = self.string_offset, self.theta[i][-1]
+        return np.array([tip + e * np.array([np.cos(th), -np.sin(th)]), [self.centre[i], 0.0]])
 
     def sample(self, t: float) -> int:
         """Index of the sample nearest to time ``t`` [s]."""
@@ -796,7 +813,8 @@ def _result(p: _Problem, raw: _Raw, dt: float, record: bool) -> Motion:
                 arrow_velocity=V[:, n], arrow_force=-p.arrow_mass * Acc[:, n],
                 string_tension=T, static_force=static)
     return Motion(shot=shot, n=n, dt=float(dt), time=time, theta=Q[:, :n], centre=x,
-                  tension=T, energy=parts, energy_error=float(err), h=p.h, y0=p.y0)
+                  tension=T, energy=parts, energy_error=float(err), h=p.h, y0=p.y0,
+                  string_offset=p.e)
 
 
 _CFL_LIMIT = {"verlet": 2.0, "rk4": 2.8}      # stability limits of omega*dt
