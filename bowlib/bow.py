@@ -693,13 +693,11 @@ def validate(bow: Bow) -> None:
         if limb.offset[0] != 0.0:
             raise BowFileError(f"[limb] offset_in[0]: must be 0 (the centre line starts on the "
                                f"limb line), got {limb.offset[0] / u.IN:g} in")
-        L = bow.limb_length
-        for i in range(1, len(s)):
-            slope = (limb.offset[i] - limb.offset[i - 1]) / ((s[i] - s[i - 1]) * L)
-            if abs(slope) > 0.5:
-                raise BowFileError(f"[limb] offset_in[{i}]: the centre line turns too steeply "
-                                   f"(slope {slope:.2f} between s = {s[i - 1]:g} and {s[i]:g}; "
-                                   f"at most 0.5)")
+        for i, v in enumerate(limb.offset):
+            if abs(v) >= 0.25 * bow.limb_length:
+                raise BowFileError(f"[limb] offset_in[{i}]: {v / u.IN:g} in is too large for a "
+                                   f"working limb of {bow.limb_length / u.IN:g} in (at most a "
+                                   f"quarter of it)")
     if not (math.isfinite(limb.string_offset) and abs(limb.string_offset) < 0.25 * bow.limb_length):
         raise BowFileError(f"[limb] string_offset_in: must be a finite offset smaller than a "
                            f"quarter of the working limb, got {limb.string_offset / u.IN:g} in")

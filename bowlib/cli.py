@@ -1,5 +1,8 @@
 """Command line: ``python -m bowlib COMMAND …`` (or the ``bowlib`` console script).
 
+``python -m bowlib convert IN OUT`` converts between bowlib TOML (``.toml``) and VirtualBow
+0.9.x (``.bow``) bow files, by the extensions (:mod:`bowlib.io.virtualbow`).
+
 Every command takes a preset name (``kl``) or the path of a bow file.  Bad input ends with one
 line on stderr naming the key and the problem, and exit code 2.
 """
@@ -191,6 +194,48 @@ def cmd_diagnose(args: argparse.Namespace) -> None:
     _emit(data, args.json, lines)
 
 
+# --- convert --------------------------------------------------------------------------------------
+
+def cmd_convert(args: argparse.Namespace) -> None:
+    """Convert a bow file between bowlib's TOML (.toml) and VirtualBow's JSON (.bow)."""
+    import warnings
+    from pathlib import Path
+    from .bow import load, dump
+    from .io import virtualbow
+    kinds = {".toml": "bowlib TOML", ".bow": "VirtualBow"}
+    src, dst = Path(args.input), Path(args.output)
+    for path, what in ((src, "IN"), (dst, "OUT")):
+        if path.suffix.lower() not in kinds:
+            raise UsageError(f"{what} {str(path)!r}: unknown kind of bow file "
+                             f"{path.suffix or '(no extension)'!r}; use .toml (bowlib) or "
+                             f".bow (VirtualBow)")
+    if src.suffix.lower() == ".toml" and not src.exists() and "/" not in args.input:
+        bow = load_bow(src.stem)            # a preset name given as NAME.toml
+    else:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            bow = virtualbow.load(src) if src.suffix.lower() == ".bow" else load(src)
+        for w in caught:
+            print(f"bowlib: note: {w.message}", file=sys.stderr)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        if dst.suffix.lower() == ".bow":
+            unit = bow.limb_length if args.vb091_units else 1.0
+            text = virtualbow.dumps(bow, length_unit=unit)
+        else:
+            from .bow import dumps
+            text = dumps(bow)
+    for w in caught:
+        print(f"bowlib: note: {w.message}", file=sys.stderr)
+    try:
+        dst.write_text(text, encoding="utf-8")
+    except OSError as exc:
+        raise UsageError(f"OUT {str(dst)!r}: cannot write: {exc.strerror}")
+    data = {"input": str(src), "output": str(dst), "from": kinds[src.suffix.lower()],
+            "to": kinds[dst.suffix.lower()], "name": bow.name}
+    _emit(data, args.json, [f"{src} ({data['from']}) -> {dst} ({data['to']})"])
+
+
 # --- main -----------------------------------------------------------------------------------------
 
 class _Parser(argparse.ArgumentParser):
@@ -234,6 +279,17 @@ def build_parser() -> argparse.ArgumentParser:
                     help="comma-separated candidates (default: hysteresis, string_elasticity, "
                     "string_mass, limb_set; also: damping)")
     dg.set_defaults(func=cmd_diagnose)
+
+    cv = sub.add_parser("convert", help="convert a bow file between bowlib TOML (.toml) and "
+                        "VirtualBow 0.9.x (.bow), by the extensions")
+    cv.add_argument("input", metavar="IN", help="bow file to read (.toml or .bow)")
+    cv.add_argument("output", metavar="OUT", help="bow file to write (.toml or .bow)")
+    cv.add_argument("--vb091-units", action="store_true",
+                    help="write the .bow in a length unit equal to the working limb, so that "
+                    "VirtualBow 0.9.1 computes the design despite its width defect (read it "
+                    "back with bowlib.io.virtualbow.load(path, length_unit=...))")
+    cv.add_argument("--json", action="store_true", help="print JSON")
+    cv.set_defaults(func=cmd_convert)
     return p
 
 
