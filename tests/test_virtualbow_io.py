@@ -257,6 +257,18 @@ def test_layered_design_round_trip(unit, tmp_path):
     round_trip_checks(once, twice)
 
 
+def test_handle_angle_turns_the_limb():
+    data = _file(dimensions__handle_angle=0.05)
+    bow = vio.from_dict(data, "angled")
+    flat = vio.from_dict(_file(), "flat")
+    from bowlib.statics import discretise
+    th = discretise(bow).theta0() - discretise(flat).theta0()
+    assert th == pytest.approx(-0.05, abs=2e-4)       # every bar turned away from the archer
+    d0 = float(flat.limb.neutral_axis(0.0))
+    assert bow.handle == pytest.approx(flat.handle + 2 * d0 * math.sin(0.05))
+    assert bow.brace == pytest.approx(0.15 - d0 * math.cos(0.05))
+
+
 def test_rescale_is_the_length_unit():
     data = json.loads((DATA / "vb_two_layers.bow").read_text())
     L = vio.profile_length(data)
@@ -304,7 +316,7 @@ def _file(**changes):
                   {"type": "arc", "parameters": {"length": 0.4, "radius": 2.0}}]},
      r"profile\[1\]: a arc of curvature 0.5 1/m after line"),
     ({"profile": [{"type": "wiggle", "parameters": {}}]}, r"profile\[0\]: unknown segment type"),
-    ({"dimensions__handle_angle": 0.1}, r"dimensions.handle_angle: 0.1 rad"),
+    ({"dimensions__handle_angle": 0.3}, r"dimensions.handle_angle: 0.3 rad"),
     ({"version": "0.8"}, r"version: '0.8'; bowlib reads VirtualBow files of format 0.9"),
     ({"layers__0__material": 3}, r"layers\[0\].material: index 3 out of range"),
     ({"width": [[0.0, 0.03]]}, r"width: expected a list of at least two"),

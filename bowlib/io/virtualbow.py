@@ -47,8 +47,13 @@ its length when the limb bends: the neutral axis.  On reading:
 * **Profile.**  A straight line or one circular arc (several ``line`` or ``arc`` segments of
   one curvature are joined): VirtualBow's positive curvature bends the limb away from the archer
   (reflex), so ``[limb] set_in`` is the tip offset of the arc of radius −R and the profile's
-  length.  Spirals, splines, lines and arcs mixed, or a ``handle_angle`` other than 0 are refused
-  with an error naming the entry: bowlib's limb is straight or a circular arc at the handle.
+  length.  Spirals, splines, or lines and arcs mixed are refused with an error naming the
+  segment: bowlib's unstrung limb is straight or one circular arc (plus the offset table).
+* **Handle angle.**  The limb leaves the handle turned by ``handle_angle`` (> 0 away from the
+  archer): the centre line's offset table gains −tan(angle)·s (the chain's bars turn by the
+  angle, to second order in the angle and the layers' taper), its root moves with the back's
+  (``[bow] handle`` grows by 2 d(0) sin(angle), the brace shift is ``handle_setback −
+  d(0) cos(angle)``).  Angles beyond 0.2 rad are refused.
 * **Masses.**  ``arrow`` → ``[arrow] mass``; ``string_center`` → ``[string] centre_mass``;
   ``limb_tip`` and ``string_tip`` → ``[limb] tip_mass`` (a mass on the string where it is tied
   moves with the tip).
@@ -132,8 +137,8 @@ FILE_KEYS: tuple[VBKey, ...] = (
     VBKey("dimensions.draw_length", "m", "measured like the brace -> [bow] draw likewise"),
     VBKey("dimensions.handle_length", "m", "-> [bow] handle; [bow] length = handle + 2 L"),
     VBKey("dimensions.handle_setback", "m", "moves y = 0 from the back at the handle"),
-    VBKey("dimensions.handle_angle", "rad", "must be 0 (bowlib's limbs leave the handle on "
-          "the limb line)"),
+    VBKey("dimensions.handle_angle", "rad", "the limb's angle at the handle (> 0 away from the "
+          "archer) -> [limb] offset_in gains -tan(angle) s; at most 0.2 rad; written 0"),
     VBKey("profile[i]", "", "the back line: {type: line, parameters: {length}} or {type: arc, "
           "parameters: {length, radius}} segments of one curvature (radius > 0 bends away from "
           "the archer: reflex) -> the working limb's length L and [limb] set; spiral and spline "
@@ -339,10 +344,10 @@ def from_dict(data: dict, name: str = "virtualbow", *, length_unit: float = 1.0,
     handle = _get(data, "dimensions.handle_length", nonneg=True) * ell
     setback = _get(data, "dimensions.handle_setback", default=0.0) * ell
     angle = _get(data, "dimensions.handle_angle", default=0.0)
-    if angle != 0.0:
+    if abs(angle) > 0.2:
         raise VirtualBowFileError(
-            f"dimensions.handle_angle: {angle:g} rad; bowlib's limbs leave the handle along "
-            f"the limb line (angle 0)")
+            f"dimensions.handle_angle: {angle:g} rad; bowlib models limbs that leave the handle "
+            f"within 0.2 rad of the limb line")
     if draw <= brace:
         raise VirtualBowFileError("dimensions.draw_length: must be greater than brace_height")
     L, kappa_vb = _profile(data, ell)
@@ -429,9 +434,16 @@ def from_dict(data: dict, name: str = "virtualbow", *, length_unit: float = 1.0,
     limb0 = layered_limb(tuple(float(p) for p in ps), tuple(float(w) for w in width), layers)
     depth = limb0.neutral_axis(ps)
     offset = depth - depth[0]
+    if angle:
+        # the limb leaves the handle turned by the handle angle (VirtualBow: > 0 away from the
+        # archer): the centre line's offset grows by tan(angle) per unit length toward the back
+        offset = offset - math.tan(angle) * ps * L
     kappa_b = -kappa_vb                     # bowlib: > 0 bends toward the string (set)
     set_ = 0.0 if kappa_b == 0.0 else (1.0 - math.cos(kappa_b * L)) / kappa_b
-    shift = setback - float(depth[0])       # bowlib's brace = VirtualBow's + setback - d(0)
+    # bowlib's brace = VirtualBow's + setback - d(0) (the centre line's root, the back's moved
+    # d(0) toward the belly, perpendicular to the limb at the handle)
+    shift = setback - float(depth[0]) * math.cos(angle)
+    handle = handle + 2.0 * float(depth[0]) * math.sin(angle)
     limb = dataclasses.replace(
         limb0, set=set_, tip_mass=m_ltip + m_stip,
         offset=None if np.max(np.abs(offset)) < 1e-12 else tuple(float(v) for v in offset),
