@@ -45,6 +45,8 @@ ARROWS_GR = (300.0, 385.0, 500.0, 700.0)
 STRINGS_GR = (25.0, 105.0, 200.0)
 LIGHT_STRING = 0.05          # the light string: this fraction of the file's string mass
 DATA_FILES = ("vb_two_layers.bow", "vb_reflex_arc.bow")
+HANDLE_ANGLE = 0.1           # rad: the reflex test file with its limbs turned at the handle
+REFINED_ELEMENTS = 80        # VirtualBow's limb elements for the refined three-layer run
 
 
 def load_vb(path: str | Path):
@@ -106,6 +108,10 @@ def native_files() -> dict[str, dict]:
     for f in DATA_FILES:
         if (tests / f).is_file():
             out[f] = json.loads((tests / f).read_text())
+    if "vb_reflex_arc.bow" in out:
+        angled = json.loads(json.dumps(out["vb_reflex_arc.bow"]))
+        angled["dimensions"]["handle_angle"] = HANDLE_ANGLE
+        out["vb_reflex_arc.bow, handle angle"] = angled
     return out
 
 
@@ -187,6 +193,19 @@ def run(vb_path: str | Path, quick: bool = False, log=print) -> dict:
                                "string_mass_light_gr": light["string_mass_gr"]}
         log(f"native {name}: {res['native'][name]}")
     res["timing"]["virtualbow_native_s"] = res["native"]["KL (one layer)"]["wall_s"]
+    # the three-layer file (a layer ends abruptly) with finer VirtualBow elements
+    files = native_files()
+    if "vb_two_layers.bow" in files and not quick:
+        fine = json.loads(json.dumps(files["vb_two_layers.bow"]))
+        fine["settings"]["n_limb_elements"] = REFINED_ELEMENTS
+        from ..io import virtualbow as vio
+        L = vio.profile_length(fine)
+        out, _ = vb.solve(vio.rescale(fine, L), dynamic=False)
+        st = vb._summary_static(out, L)
+        res["refined"] = {"vb_two_layers.bow": {"n_limb_elements": REFINED_ELEMENTS,
+                                                "draw_weight_lbf": st["draw_weight_lbf"],
+                                                "stored_energy_ftlb": st["stored_energy_ftlb"]}}
+        log(f"refined: {res['refined']}")
     # bowlib's time for the same shot, measured in this run
     t0 = time.perf_counter()
     reps = 5
@@ -220,6 +239,11 @@ if __name__ == "__main__":
 
 # --- the chapter's tables: bowlib live beside VirtualBow's stored numbers --------------------------
 
+NATIVE_LABELS = {"vb_two_layers.bow": "test file: three layers", "vb_reflex_arc.bow":
+                 "test file: reflex arc", "vb_reflex_arc.bow, handle angle":
+                 "test file: reflex arc, handle angle 0.1 rad"}
+
+
 def _pct(a, b):
     return 100.0 * (a / b - 1.0)
 
@@ -234,24 +258,25 @@ def tables(data: dict) -> dict:
     out = {}
     ds = designs()
     rows = []
-    for name, vbr in data["statics"].items():
+    for name in [k for k in ds if k in data["statics"]]:
+        vbr = data["statics"][name]
         c = draw_curve(ds[name])
-        rows.append({"design": name, "draw weight [lbf] bowlib": c.draw_weight / u.LBF,
-                     "VirtualBow": vbr["draw_weight_lbf"],
+        rows.append({"design": name, "bowlib [lbf]": c.draw_weight / u.LBF,
+                     "VirtualBow [lbf]": vbr["draw_weight_lbf"],
                      "diff [%]": _pct(c.draw_weight / u.LBF, vbr["draw_weight_lbf"]),
-                     "energy [ft-lb] bowlib": c.stored_energy / u.FTLB,
-                     "VirtualBow ": vbr["stored_energy_ftlb"],
-                     "diff [%] ": _pct(c.stored_energy / u.FTLB, vbr["stored_energy_ftlb"])})
+                     "bowlib [ft-lb]": c.stored_energy / u.FTLB,
+                     "VirtualBow [ft-lb]": vbr["stored_energy_ftlb"],
+                     "diff E [%]": _pct(c.stored_energy / u.FTLB, vbr["stored_energy_ftlb"])})
     out["statics"] = pd.DataFrame(rows).set_index("design")
     kl = preset("kl")
     rows = []
-    for m, v in data["arrows"].items():
+    for m, v in sorted(data["arrows"].items(), key=lambda kv: float(kv[0])):
         s = bowlib_shot(kl, float(m) * u.GR)
         rows.append({"arrow [gr]": float(m), "bowlib [ft/s]": s.arrow_speed / u.FPS,
                      "VirtualBow [ft/s]": v, "diff [%]": _pct(s.arrow_speed / u.FPS, v)})
     out["arrows"] = pd.DataFrame(rows).set_index("arrow [gr]")
     rows = []
-    for m, v in data["strings"].items():
+    for m, v in sorted(data["strings"].items(), key=lambda kv: float(kv[0])):
         b = kl.replace(string=dict(mass=float(m) * u.GR))
         s = bowlib_shot(b)
         rows.append({"string [gr]": float(m), "bowlib [ft/s]": s.arrow_speed / u.FPS,
@@ -259,21 +284,21 @@ def tables(data: dict) -> dict:
     out["strings"] = pd.DataFrame(rows).set_index("string [gr]")
     tips = tip_designs()
     rows = []
-    for name, vbr in data["tips"].items():
+    for name in [k for k in tips if k in data["tips"]]:
+        vbr = data["tips"][name]
         b = tips[name]
-        c = draw_curve(b)
         s = bowlib_shot(b)
-        rows.append({"design": name, "draw weight [lbf] bowlib": c.draw_weight / u.LBF,
-                     "VirtualBow": vbr["draw_weight_lbf"],
-                     "speed [ft/s] bowlib": s.arrow_speed / u.FPS,
-                     "VirtualBow ": vbr["speed_fps"],
-                     "speed diff [%]": _pct(s.arrow_speed / u.FPS, vbr["speed_fps"])})
+        rows.append({"design": name, "arrow [gr]": b.arrow.mass / u.GR,
+                     "bowlib [ft/s]": s.arrow_speed / u.FPS,
+                     "VirtualBow [ft/s]": vbr["speed_fps"],
+                     "diff [%]": _pct(s.arrow_speed / u.FPS, vbr["speed_fps"])})
     out["tips"] = pd.DataFrame(rows).set_index("design")
     rows = []
-    for name, raw in data["defect"].items():
+    for name in [k for k in ds if k in data["defect"]]:
+        raw = data["defect"][name]
         fixed = data["statics"][name]
-        rows.append({"design": name, "draw weight [lbf] as meant": fixed["draw_weight_lbf"],
-                     "VirtualBow 0.9.1 as is": raw["draw_weight_lbf"],
+        rows.append({"design": name, "as meant [lbf]": fixed["draw_weight_lbf"],
+                     "0.9.1 as is [lbf]": raw["draw_weight_lbf"],
                      "too much [%]": _pct(raw["draw_weight_lbf"], fixed["draw_weight_lbf"]),
                      "energy too much [%]": _pct(raw["stored_energy_ftlb"],
                                                  fixed["stored_energy_ftlb"])})
@@ -282,22 +307,36 @@ def tables(data: dict) -> dict:
     rows = []
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        for name, vbr in data["native"].items():
+        for name in [k for k in files if k in data["native"]]:
+            vbr = data["native"][name]
             bow = vio.from_dict(files[name], name)
             light = vio.from_dict(light_string(files[name]), name)
             c = draw_curve(bow)
             s, sl = bowlib_shot(bow), bowlib_shot(light)
-            rows.append({"file": name,
+            rows.append({"file": NATIVE_LABELS.get(name, name),
                          "draw weight diff [%]": _pct(c.draw_weight / u.LBF,
                                                       vbr["draw_weight_lbf"]),
                          "energy diff [%]": _pct(c.stored_energy / u.FTLB,
                                                  vbr["stored_energy_ftlb"]),
                          "speed diff [%]": _pct(s.arrow_speed / u.FPS, vbr["speed_fps"]),
                          "light string: speed diff [%]": _pct(sl.arrow_speed / u.FPS,
-                                                              vbr["speed_light_fps"]),
-                         "VirtualBow [lbf]": vbr["draw_weight_lbf"],
-                         "VirtualBow [ft/s]": vbr["speed_fps"]})
+                                                              vbr["speed_light_fps"])})
     out["native"] = pd.DataFrame(rows).set_index("file")
+    if "refined" in data and "vb_two_layers.bow" in files:
+        name = "vb_two_layers.bow"
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            w = draw_curve(vio.from_dict(files[name], name)).draw_weight / u.LBF
+        coarse = files[name]["settings"]["n_limb_elements"]
+        fine = data["refined"][name]
+        out["refined"] = pd.DataFrame([
+            {"VirtualBow limb elements": coarse,
+             "VirtualBow [lbf]": data["native"][name]["draw_weight_lbf"], "bowlib [lbf]": w,
+             "diff [%]": _pct(w, data["native"][name]["draw_weight_lbf"])},
+            {"VirtualBow limb elements": fine["n_limb_elements"],
+             "VirtualBow [lbf]": fine["draw_weight_lbf"], "bowlib [lbf]": w,
+             "diff [%]": _pct(w, fine["draw_weight_lbf"])}]).set_index(
+            "VirtualBow limb elements")
     t = data["timing"]
     out["timing"] = pd.DataFrame([
         {"one KL shot": "VirtualBow, thin layer (bowlib's conventions)",

@@ -578,11 +578,23 @@ def to_dict(bow: Bow, *, length_unit: float = 1.0, settings: dict | None = None,
     depth = limb.neutral_axis(ps)
     belly = float(limb.thickness_at(1.0) - depth[-1])
     notes = []
-    dev = np.max(np.abs((depth - depth[0]) - limb.offset_at(ps)))
-    if dev > 1e-6:
+    # VirtualBow's centre line is the back moved by the neutral axis's depth; the back is the
+    # line or arc of the design's set, turned at the handle (handle_angle) so that the centre
+    # line follows bowlib's as closely as a turn can make it (least squares)
+    dev = (depth - depth[0]) - limb.offset_at(ps)
+    x = ps * L
+    slope = float(np.sum(x * dev) / np.sum(x * x))
+    angle = math.atan(slope) if abs(slope) > 1e-12 else 0.0
+    if abs(angle) > 0.2:
+        raise VirtualBowFileError(f"[limb] offset_in: the centre line leaves the handle "
+                                  f"{angle:.2f} rad off the back's direction; at most 0.2 rad "
+                                  f"can be written")
+    rest = float(np.max(np.abs(dev - slope * x)))
+    if rest > 1e-6:
         notes.append(f"the back is written as the {'arc' if limb.set else 'line'} of the "
-                     f"design's set, so VirtualBow's centre line (the back moved by the neutral "
-                     f"axis's depth) is up to {dev / u.IN:.4f} in off bowlib's")
+                     f"design's set turned {angle:.4f} rad at the handle, so VirtualBow's centre "
+                     f"line (the back moved by the neutral axis's depth) is up to "
+                     f"{rest / u.IN:.4f} in off bowlib's")
     if abs(belly - limb.string_offset) > 1e-6:
         notes.append(f"VirtualBow ties the string on the belly, {belly / u.IN:.4f} in off the "
                      f"centre line at the tip; this design ties it "
@@ -611,10 +623,10 @@ def to_dict(bow: Bow, *, length_unit: float = 1.0, settings: dict | None = None,
                    + "".join(f"; {n}" for n in notes),
         "settings": sett,
         "materials": materials,
-        "dimensions": {"brace_height": (bow.brace + d0) / ell,
-                       "draw_length": (bow.draw + d0) / ell,
-                       "handle_length": bow.handle / ell, "handle_setback": 0.0,
-                       "handle_angle": 0.0},
+        "dimensions": {"brace_height": (bow.brace + d0 * math.cos(angle)) / ell,
+                       "draw_length": (bow.draw + d0 * math.cos(angle)) / ell,
+                       "handle_length": (bow.handle - 2.0 * d0 * math.sin(angle)) / ell,
+                       "handle_setback": 0.0, "handle_angle": angle},
         "profile": profile,
         "width": [[float(p), float(w) / ell] for p, w in zip(ps, limb.width_at(ps))],
         "layers": layers,
