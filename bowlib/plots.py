@@ -110,7 +110,8 @@ def plot_shapes(curve: DrawCurve, indices=None, ax=None, string: bool = True):
             ax.plot(pts[:, 0], sign * pts[:, 1], color=color,
                     label=f"{b:.1f} in" if sign == 1 else None)
             if string:
-                ax.plot([pts[-1, 0], b], [sign * pts[-1, 1], 0], color=color, lw=0.8, ls="--")
+                sx, sy = curve.chain.string_point(curve.theta[i])
+                ax.plot([sx / u.IN, b], [sign * sy / u.IN, 0], color=color, lw=0.8, ls="--")
     ax.set_aspect("equal")
     ax.set_xlabel("x, toward the archer [in]")
     ax.set_ylabel("y, along the limb line [in]")

@@ -371,3 +371,19 @@ def test_convert_cli_errors(tmp_path, capsys):
     assert main(["convert", str(bad), str(tmp_path / "x.toml")]) == 2
     err = capsys.readouterr().err
     assert "spiral" in err and err.count("\n") == 1
+
+
+def test_toml_keys_offset_and_string_offset():
+    bow = KL.replace(limb=dict(string_offset=0.25 * u.IN, offset=(0.0, 0.05 * u.IN, 0.1 * u.IN)))
+    text = bowlib.dumps(bow)
+    assert "string_offset_in = 0.25" in text and "offset_in = [0.0, 0.05, 0.1]" in text
+    back = bowlib.loads(text)
+    assert back.limb.string_offset == pytest.approx(bow.limb.string_offset)
+    assert back.limb.offset == pytest.approx(bow.limb.offset)
+    assert draw_curve(back).draw_weight == pytest.approx(draw_curve(bow).draw_weight, rel=1e-10)
+    with pytest.raises(BowFileError, match=r"\[limb\] offset_in\[0\]: must be 0"):
+        bowlib.loads(text.replace("offset_in = [0.0,", "offset_in = [0.1,"))
+    with pytest.raises(BowFileError, match=r"\[limb\] offset_in: has 2 values but s has 3"):
+        bowlib.loads(text.replace("offset_in = [0.0, 0.05, 0.1]", "offset_in = [0.0, 0.05]"))
+    with pytest.raises(BowFileError, match=r"\[limb\] string_offset_in: must be a finite offset"):
+        bowlib.loads(text.replace("string_offset_in = 0.25", "string_offset_in = 20.0"))

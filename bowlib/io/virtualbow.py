@@ -68,14 +68,17 @@ its length when the limb bends: the neutral axis.  On reading:
 Writing is the inverse: one material and one layer for a bowlib material and thickness table,
 one material per layer of a layered limb, the tables at 201 stations (plus the table points) so
 that VirtualBow's splines follow bowlib's piecewise-linear tables, the back as the line or arc of
-``set`` (its length the working limb's), ``handle_setback = 0``, brace and draw plus d(0), one
-strand of stiffness EA (1e7 N for bowlib's inextensible string), the strand density from the
-string's rest length in the written design.  VirtualBow ties the string on the belly and its
-profile is the back: a bowlib design whose string is tied elsewhere (``string_offset`` ≠
-t(L) − d(L), e.g. Kooi's convention, on the centre line) or whose centre line is not the back
-moved by d(s) (e.g. a homogeneous limb of varying thickness with a straight centre line) can only
-be approximated: the file then holds the nearest design VirtualBow can describe, and
-:func:`to_dict` says how far off it is (a :class:`UserWarning`, and the file's ``comment``).
+``set`` (its length the working limb's) turned at the handle by the ``handle_angle`` that brings
+VirtualBow's centre line (the back moved by d(s)) closest to bowlib's in the least-squares sense,
+``handle_setback = 0``, brace and draw plus d(0)·cos(angle), one strand of stiffness EA (1e7 N
+for bowlib's inextensible string), the strand density from the string's rest length in the
+written design.  VirtualBow ties the string on the belly and its profile is the back: a bowlib
+design whose string is tied elsewhere (``string_offset`` ≠ t(L) − d(L), e.g. Kooi's convention,
+on the centre line) or whose centre line is not a turned back moved by d(s) (e.g. a homogeneous
+limb of strongly varying thickness with a straight centre line) can only be approximated: the
+file then holds the nearest design VirtualBow can describe, and :func:`to_dict` says how far off
+it is (a :class:`UserWarning`, and the file's ``comment``).  A file read from VirtualBow is
+written back as it was (up to the tables' resampling).
 A limb with hysteresis (no VirtualBow counterpart) is refused.
 
 Only VirtualBow files of format 0.9 and 0.9.1 are read (``"version"``); older files can be
@@ -138,7 +141,8 @@ FILE_KEYS: tuple[VBKey, ...] = (
     VBKey("dimensions.handle_length", "m", "-> [bow] handle; [bow] length = handle + 2 L"),
     VBKey("dimensions.handle_setback", "m", "moves y = 0 from the back at the handle"),
     VBKey("dimensions.handle_angle", "rad", "the limb's angle at the handle (> 0 away from the "
-          "archer) -> [limb] offset_in gains -tan(angle) s; at most 0.2 rad; written 0"),
+          "archer) -> [limb] offset_in gains -tan(angle) s; at most 0.2 rad; written: the turn "
+          "that fits VirtualBow's centre line to bowlib's"),
     VBKey("profile[i]", "", "the back line: {type: line, parameters: {length}} or {type: arc, "
           "parameters: {length, radius}} segments of one curvature (radius > 0 bends away from "
           "the archer: reflex) -> the working limb's length L and [limb] set; spiral and spline "
