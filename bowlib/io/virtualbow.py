@@ -90,6 +90,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import re
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -107,7 +108,7 @@ __all__ = ["VirtualBowFileError", "FILE_KEYS", "load", "loads", "from_dict", "du
 
 STATIONS = 200            # intervals of the evenly spaced stations (read and written)
 EA_INEXTENSIBLE = 1.0e7   # N: the strand stiffness written for bowlib's inextensible string
-FORMATS = ("0.9", "0.9.1")
+FORMATS = ("0.9", "0.9.1")      # read: these (and any 0.9.x)
 WRITE_VERSION = "0.9.1"
 
 
@@ -333,7 +334,7 @@ def from_dict(data: dict, name: str = "virtualbow", *, length_unit: float = 1.0,
         raise VirtualBowFileError(f"length_unit: must be positive, got {length_unit!r}")
     ell = float(length_unit)
     version = data.get("version")
-    if version not in FORMATS:
+    if not (isinstance(version, str) and re.fullmatch(r"0\.9(\.\d+)?", version)):
         if "meta" in data or version is not None:
             got = version if version is not None else data.get("meta", {}).get("version")
             raise VirtualBowFileError(
