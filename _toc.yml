@@ -11,5 +11,6 @@ chapters:
   - file: book/kooi_vs_simple
   - file: book/experiment
   - file: book/design_studies
+  - file: book/virtualbow
   - file: book/diagnosis
   - file: book/explorer
