@@ -1,6 +1,6 @@
 """bowlib and VirtualBow side by side: the runs behind the chapter ``book/virtualbow.ipynb``.
 
-VirtualBow {cite}`virtualbow` (0.9.1) is an outside reference, never a dependency: this module
+VirtualBow (0.9.1, github.com/bow-simulation/virtualbow) is an outside reference, never a dependency: this module
 runs it when given the path of a folder holding its command-line solver and the runner ``vb.py``
 (which writes a VirtualBow model from a bowlib TOML design), and stores what VirtualBow computed in
 ``book/data/virtualbow.json``; the chapter computes bowlib's side live and reads VirtualBow's::

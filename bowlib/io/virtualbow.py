@@ -1,6 +1,6 @@
 """VirtualBow 0.9.x ``.bow`` files: read them into a :class:`bowlib.Bow`, write a Bow as one.
 
-VirtualBow {cite}`virtualbow` is a finite-element bow simulator; its model files (``.bow``) are
+VirtualBow (github.com/bow-simulation/virtualbow) is a finite-element bow simulator; its model files (``.bow``) are
 JSON, SI units, with the keys listed in :data:`FILE_KEYS`.  ::
 
     from bowlib.io import virtualbow
