@@ -836,11 +836,15 @@ def preset(name: str) -> Bow:
 
 
 def load_bow(name_or_path: str | Path | Bow) -> Bow:
-    """A :class:`Bow` from a preset name, a path to a bow file, or a Bow (returned as is)."""
+    """A :class:`Bow` from a preset name, a path to a bow file (bowlib TOML, or a VirtualBow
+    ``.bow`` file: :mod:`bowlib.io.virtualbow`), or a Bow (returned as is)."""
     if isinstance(name_or_path, Bow):
         return name_or_path
     text = str(name_or_path)
     path = Path(text)
+    if path.suffix.lower() == ".bow":
+        from .io import virtualbow
+        return virtualbow.load(path)
     if path.suffix == ".toml" or path.exists() or "/" in text or "\\" in text:
         return load(path)
     return preset(text)

@@ -387,3 +387,10 @@ def test_toml_keys_offset_and_string_offset():
         bowlib.loads(text.replace("offset_in = [0.0, 0.05, 0.1]", "offset_in = [0.0, 0.05]"))
     with pytest.raises(BowFileError, match=r"\[limb\] string_offset_in: must be a finite offset"):
         bowlib.loads(text.replace("string_offset_in = 0.25", "string_offset_in = 20.0"))
+
+
+def test_commands_take_a_bow_file(capsys):
+    assert main(["static", str(DATA / "vb_reflex_arc.bow"), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    bow = vio.load(DATA / "vb_reflex_arc.bow")
+    assert out["draw_weight_lbf"] == pytest.approx(draw_curve(bow).draw_weight / u.LBF, rel=1e-6)
