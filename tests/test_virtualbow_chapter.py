@@ -48,6 +48,13 @@ def test_native_files_within_the_targets(tables):
     assert n["light string: speed diff [%]"].abs().max() < 2.0
 
 
+def test_damping_laws(tables):
+    d = tables["damping"]["loss [%]"]
+    # VirtualBow's mass-proportional damping costs more speed than bowlib's Kelvin-Voigt
+    assert 0 < d.iloc[0] < d.iloc[1]
+    assert tables["refined"]["diff [%]"].abs().iloc[1] < tables["refined"]["diff [%]"].abs().iloc[0]
+
+
 def test_small_version_of_the_runs_without_virtualbow():
     # the designs and files the runs use are built without VirtualBow
     files = runs.native_files()

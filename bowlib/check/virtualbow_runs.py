@@ -108,6 +108,10 @@ def native_files() -> dict[str, dict]:
     for f in DATA_FILES:
         if (tests / f).is_file():
             out[f] = json.loads((tests / f).read_text())
+    if "vb_two_layers.bow" in out:
+        still = json.loads(json.dumps(out["vb_two_layers.bow"]))
+        still["damping"] = {"damping_ratio_limbs": 0.0, "damping_ratio_string": 0.0}
+        out["vb_two_layers.bow, undamped"] = still
     if "vb_reflex_arc.bow" in out:
         angled = json.loads(json.dumps(out["vb_reflex_arc.bow"]))
         angled["dimensions"]["handle_angle"] = HANDLE_ANGLE
@@ -138,9 +142,24 @@ def _vb_native(vb, data: dict) -> dict:
             "string_mass_gr": out["setup"]["string_mass"] / u.GR, "wall_s": wall}
 
 
+def run_native(vb_path: str | Path, names, log=print) -> dict:
+    """VirtualBow on the native files ``names`` only (to add cases to a results file)."""
+    vb = load_vb(vb_path)
+    files = native_files()
+    out = {}
+    for name in names:
+        if name not in files:
+            raise KeyError(f"{name!r}: not a native file; known: {', '.join(files)}")
+        heavy = _vb_native(vb, files[name])
+        light = _vb_native(vb, light_string(files[name]))
+        out[name] = {**heavy, "speed_light_fps": light["speed_fps"],
+                     "string_mass_light_gr": light["string_mass_gr"]}
+        log(f"native {name}: {out[name]}")
+    return out
+
+
 def run(vb_path: str | Path, quick: bool = False, log=print) -> dict:
-    """Run VirtualBow on every case; return the results (VirtualBow's numbers, and bowlib's at the
-    time for reference)."""
+    """Run VirtualBow on every case; return the results (VirtualBow's numbers)."""
     vb = load_vb(vb_path)
     res: dict = {"virtualbow": "0.9.1", "conv": {"bowlib": "thin layer, centre-line "
                  "conventions (vb.py conv='bowlib', thin=0.05)", "native": "real sections, "
@@ -222,8 +241,14 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=None, help="write the results here (JSON), e.g. "
                     "book/data/virtualbow.json")
     ap.add_argument("--quick", action="store_true", help="fewer cases")
+    ap.add_argument("--native", default=None, metavar="NAME[;NAME]",
+                    help="only these native files, merged into the --out file's results")
     a = ap.parse_args(argv)
-    res = run(a.vb_path, quick=a.quick)
+    if a.native:
+        res = json.loads(Path(a.out).read_text()) if a.out and Path(a.out).is_file() else {}
+        res.setdefault("native", {}).update(run_native(a.vb_path, a.native.split(";")))
+    else:
+        res = run(a.vb_path, quick=a.quick)
     text = json.dumps(res, indent=1, sort_keys=True)
     if a.out:
         Path(a.out).write_text(text + "\n")
@@ -241,7 +266,8 @@ if __name__ == "__main__":
 
 NATIVE_LABELS = {"vb_two_layers.bow": "test file: three layers", "vb_reflex_arc.bow":
                  "test file: reflex arc", "vb_reflex_arc.bow, handle angle":
-                 "test file: reflex arc, handle angle 0.1 rad"}
+                 "test file: reflex arc, handle angle 0.1 rad", "vb_two_layers.bow, undamped":
+                 "test file: three layers, undamped"}
 
 
 def _pct(a, b):
@@ -322,6 +348,17 @@ def tables(data: dict) -> dict:
                          "light string: speed diff [%]": _pct(sl.arrow_speed / u.FPS,
                                                               vbr["speed_light_fps"])})
     out["native"] = pd.DataFrame(rows).set_index("file")
+    pair = ("vb_two_layers.bow", "vb_two_layers.bow, undamped")
+    if all(k in data["native"] and k in files for k in pair):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            v_b = [bowlib_shot(vio.from_dict(files[k], k)).arrow_speed / u.FPS for k in pair]
+        v_v = [data["native"][k]["speed_fps"] for k in pair]
+        out["damping"] = pd.DataFrame([
+            {"code": "bowlib (Kelvin-Voigt)", "undamped [ft/s]": v_b[1], "damped [ft/s]": v_b[0],
+             "loss [%]": -_pct(v_b[0], v_b[1])},
+            {"code": "VirtualBow (absolute velocities)", "undamped [ft/s]": v_v[1],
+             "damped [ft/s]": v_v[0], "loss [%]": -_pct(v_v[0], v_v[1])}]).set_index("code")
     if "refined" in data and "vb_two_layers.bow" in files:
         name = "vb_two_layers.bow"
         with warnings.catch_warnings():
