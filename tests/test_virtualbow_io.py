@@ -234,6 +234,9 @@ def test_file_round_trip(name, tmp_path):
     back = vio.load(path)
     back = dataclasses.replace(back, name=bow.name)
     round_trip_checks(bow, back)
+    assert [l.name for l in back.limb.layers] == [l.name for l in bow.limb.layers]
+    assert len(json.loads(path.read_text())["materials"]) == len(
+        json.loads((DATA / name).read_text())["materials"])
     # through bowlib's TOML too
     toml = bowlib.loads(bowlib.dumps(back))
     round_trip_checks(bow, toml)
@@ -246,7 +249,7 @@ def test_layered_design_round_trip(unit, tmp_path):
                                material=dict(damping=0.03))
     ell = bow.limb_length if unit == "L" else 1.0
     data = quiet(vio.to_dict, bow, length_unit=ell)
-    assert data["version"] == "0.9.1" and len(data["materials"]) == 2
+    assert data["version"] == "0.9.1" and len(data["materials"]) == 3
     assert data["dimensions"]["handle_setback"] == 0.0
     back = vio.from_dict(data, "layered", length_unit=ell)
     # the exporter writes VirtualBow's conventions: the string on the belly, the back straight

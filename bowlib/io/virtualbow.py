@@ -572,12 +572,15 @@ def to_dict(bow: Bow, *, length_unit: float = 1.0, settings: dict | None = None,
         entries = [("limb", bow.material.E, bow.material.density, limb.thickness_at(ps))]
     materials, layers, index = [], [], {}
     for name, E, rho, h in entries:
-        key = (E, rho)
+        # a layer read as "Layer (Material)" is written as layer "Layer" of material "Material"
+        m = re.fullmatch(r"(.+?) \((.+)\)", name)
+        lname, mname = (m.group(1), m.group(2)) if m else (name, name)
+        key = (E, rho, mname)
         if key not in index:
             index[key] = len(materials)
-            materials.append({"name": name, "color": _COLOURS[len(materials) % len(_COLOURS)],
+            materials.append({"name": mname, "color": _COLOURS[len(materials) % len(_COLOURS)],
                               "rho": rho * ell ** 3, "E": E * ell})
-        layers.append({"name": name, "material": index[key],
+        layers.append({"name": lname, "material": index[key],
                        "height": [[float(p), float(v) / ell] for p, v in zip(ps, h)]})
     # where VirtualBow's conventions put the centre line and the string
     depth = limb.neutral_axis(ps)
