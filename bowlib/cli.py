@@ -238,6 +238,23 @@ def cmd_convert(args: argparse.Namespace) -> None:
 
 # --- main -----------------------------------------------------------------------------------------
 
+class _notes_on_stderr:
+    """While a command runs, a UserWarning (e.g. what a VirtualBow import drops) is one line on
+    stderr, ``bowlib: note: ...``."""
+
+    def __enter__(self):
+        import warnings
+        self._saved = warnings.showwarning
+        warnings.showwarning = lambda message, *a, **k: print(f"bowlib: note: {message}",
+                                                             file=sys.stderr)
+        return self
+
+    def __exit__(self, *exc):
+        import warnings
+        warnings.showwarning = self._saved
+        return False
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str):  # exit 2 with one line, as for bad input
         raise UsageError(message)
@@ -301,7 +318,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise UsageError("--points: need at least 2")
         if getattr(args, "elements", None) is not None and args.elements < 2:
             raise UsageError("--elements: need at least 2")
-        args.func(args)
+        with _notes_on_stderr():
+            args.func(args)
     except (BowFileError, RecordingError, UsageError, ValueError) as exc:
         # every input error is a ValueError naming the key; one line, no traceback
         print(f"bowlib: error: {exc}", file=sys.stderr)
