@@ -397,3 +397,21 @@ def test_commands_take_a_bow_file(capsys):
     out = json.loads(capsys.readouterr().out)
     bow = vio.load(DATA / "vb_reflex_arc.bow")
     assert out["draw_weight_lbf"] == pytest.approx(draw_curve(bow).draw_weight / u.LBF, rel=1e-6)
+
+
+def test_string_offset_jacobians():
+    # the Newton systems' Jacobians with the string tied off the tip, against finite differences
+    from bowlib.statics import _brace_system, _draw_system, discretise
+    bow = KL.replace(limb=dict(string_offset=0.3 * u.IN, set=1.0 * u.IN))
+    c = draw_curve(bow, points=9)
+    chain = discretise(bow)
+    q = np.append(c.theta[4], c.tension[4])
+    for fun in (_draw_system(chain, float(c.draw[4]), 0.5 * c.string_rest_length, 9000 * u.LBF),
+                _brace_system(chain, bow.brace)):
+        _, J = fun(q)
+        Jn = np.empty_like(J)
+        for i in range(len(q)):
+            dq = np.zeros_like(q)
+            dq[i] = 1e-7
+            Jn[:, i] = (fun(q + dq)[0] - fun(q - dq)[0]) / 2e-7
+        assert np.max(np.abs(Jn - J)) < 1e-7 * np.max(np.abs(J))
