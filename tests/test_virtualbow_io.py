@@ -415,3 +415,13 @@ def test_string_offset_jacobians():
             dq[i] = 1e-7
             Jn[:, i] = (fun(q + dq)[0] - fun(q - dq)[0]) / 2e-7
         assert np.max(np.abs(Jn - J)) < 1e-7 * np.max(np.abs(J))
+
+
+def test_import_converges_with_the_stations(monkeypatch):
+    # VirtualBow's splines sampled at 200 intervals: within 2e-6 of the finer sampling
+    weights = []
+    for n in (100, 200, 400):
+        monkeypatch.setattr(vio, "STATIONS", n)
+        weights.append(draw_curve(quiet(vio.load, DATA / "vb_two_layers.bow")).draw_weight)
+    assert abs(weights[1] / weights[2] - 1) < 2e-6
+    assert abs(weights[1] - weights[2]) < abs(weights[0] - weights[2])
