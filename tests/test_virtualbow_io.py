@@ -425,3 +425,11 @@ def test_import_converges_with_the_stations(monkeypatch):
         weights.append(draw_curve(quiet(vio.load, DATA / "vb_two_layers.bow")).draw_weight)
     assert abs(weights[1] / weights[2] - 1) < 2e-6
     assert abs(weights[1] - weights[2]) < abs(weights[0] - weights[2])
+
+
+def test_layered_bow_scales_to_a_draw_weight():
+    from bowlib.statics import scale_to_draw_weight
+    bow = scale_to_draw_weight(layered_kl(), 40 * u.LBF)
+    assert draw_curve(bow).draw_weight == pytest.approx(40 * u.LBF, rel=1e-6)
+    f = bow.limb.layers[1].thickness[0] / layered_kl().limb.layers[1].thickness[0]
+    assert bow.limb.layers[0].thickness[0] == pytest.approx(0.05 * u.IN * f)
