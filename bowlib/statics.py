@@ -244,19 +244,22 @@ def _brace_system(chain: Chain, height: float):
         gU = chain.grad_U(theta)
         s, c = np.sin(theta), np.cos(theta)
         # vertical string force T downward at the string point P: potential T * y_P
-        dPx, dPy = h * c, -h * s
-        dPx[-1] -= e * s[-1]
-        dPy[-1] -= e * c[-1]
         r = np.empty(chain.n + 1)
-        r[:-1] = gU + T * dPy
-        r[-1] = h * np.sum(s) + e * c[-1] - height
+        r[:-1] = gU - T * h * s
+        r[-1] = h * np.sum(s) - height
         J = np.empty((chain.n + 1, chain.n + 1))
         J[:-1, :-1] = HU
         J[diag, diag] -= T * h * c
+        J[:-1, -1] = -h * s
+        J[-1, :-1] = h * c
         J[-1, -1] = 0.0
-        J[chain.n - 1, chain.n - 1] += T * e * s[-1]
-        J[:-1, -1] = dPy
-        J[-1, :-1] = dPx
+        if e:           # P is off the tip node by e, perpendicular to the last bar
+            last = chain.n - 1
+            r[last] -= T * e * c[-1]
+            r[-1] += e * c[-1]
+            J[last, last] += T * e * s[-1]
+            J[last, -1] -= e * c[-1]
+            J[-1, last] -= e * s[-1]
         return r, J
     return fun
 
