@@ -130,8 +130,17 @@ FILE_KEYS: tuple[KeySpec, ...] = (
     KeySpec("string", "centre_mass", "mass", False,
             "extra point mass at the string centre, moving with the arrow (nock point, serving, "
             "silencers); default 0"),
+    KeySpec("string", "model", "text", False,
+            "how the detailed model treats the string: \"flexible\" (each half string a chain "
+            "of point masses that can sag and whip, tension only, with the arrow in unilateral "
+            "contact with its centre; bowlib.models.flexible) or \"straight\" (Kooi's classic "
+            "model: each half string stays straight and a third of its mass moves with the "
+            "arrow at exit); default: the library's (bowlib.models.detailed."
+            "DEFAULT_STRING_MODEL)"),
     KeySpec("arrow", "mass", "mass", True, "arrow mass"),
 )
+
+STRING_MODELS = ("flexible", "straight")
 
 _SECTIONS = ("bow", "limb", "material", "string", "arrow")
 
@@ -220,11 +229,15 @@ class String:
         inextensible string.
     centre_mass : float
         Extra mass at the string centre (nock point, serving, silencers) [kg].
+    model : str or None
+        ``"flexible"`` or ``"straight"`` (see ``[string] model``); None: the detailed model's
+        default.
     """
 
     mass: float
     EA: float = math.inf
     centre_mass: float = 0.0
+    model: str | None = None
 
     @property
     def inextensible(self) -> bool:
@@ -409,7 +422,8 @@ def from_dict(data: dict[str, Any], default_name: str = "unnamed") -> Bow:
                           hysteresis=opt("material", "hysteresis", 0.0),
                           damping=opt("material", "damping", 0.0)),
         string=String(mass=need("string", "mass"), EA=opt("string", "EA", math.inf),
-                      centre_mass=opt("string", "centre_mass", 0.0)),
+                      centre_mass=opt("string", "centre_mass", 0.0),
+                      model=opt("string", "model", None)),
         arrow=Arrow(mass=need("arrow", "mass")),
     )
     validate(bow)
@@ -486,6 +500,9 @@ def validate(bow: Bow) -> None:
     nonneg(bow.string.centre_mass, "[string] centre_mass_gr")
     if not (bow.string.EA > 0):
         raise BowFileError(f"[string] EA_lbf: must be positive, got {bow.string.EA / u.LBF:g} lbf")
+    if bow.string.model is not None and bow.string.model not in STRING_MODELS:
+        raise BowFileError(f"[string] model: must be \"flexible\" or \"straight\", got "
+                           f"{bow.string.model!r}")
     positive(bow.arrow.mass, "[arrow] mass_gr")
 
 
@@ -555,6 +572,8 @@ def dumps(bow: Bow) -> str:
         lines.append(f"EA_lbf = {_fmt(bow.string.EA / u.LBF)}")
     if bow.string.centre_mass:
         lines.append(f"centre_mass_gr = {_fmt(bow.string.centre_mass / u.GR)}")
+    if bow.string.model is not None:
+        lines.append(f"model = {_toml_str(bow.string.model)}")
     lines += ["", "[arrow]", f"mass_gr = {_fmt(bow.arrow.mass / u.GR)}", ""]
     return "\n".join(lines)
 

@@ -654,6 +654,19 @@ class Motion:
         Relative error of the energy balance at exit, (Σ parts − stored energy) / stored energy.
     h, y0 : float
         Bar length and the y of the limb root [m] (to draw the limb).
+    string_model : str
+        ``"straight"`` or ``"flexible"``.
+    string_nodes : ndarray, shape (k, m + 1, 2), optional
+        Flexible string: the half string's nodes from the tip to the centre [m].
+    arrow : ndarray, shape (k,), optional
+        Flexible string: the arrow's position on the line of aim [m] (equal to ``centre``
+        while in contact).
+    contact_force : ndarray, shape (k,), optional
+        Flexible string: the string's push on the arrow [N] (zero while they are apart).
+    segment_tension : ndarray, shape (k, m), optional
+        Flexible string: the tension of each segment from the tip to the centre [N].
+    separations, recontacts : int
+        How often the arrow left the string, and how often the string caught it again.
     """
 
     shot: Shot
@@ -667,6 +680,13 @@ class Motion:
     energy_error: float
     h: float
     y0: float
+    string_model: str = "straight"
+    string_nodes: np.ndarray | None = field(default=None, repr=False)
+    arrow: np.ndarray | None = field(default=None, repr=False)
+    contact_force: np.ndarray | None = field(default=None, repr=False)
+    segment_tension: np.ndarray | None = field(default=None, repr=False)
+    separations: int = 1
+    recontacts: int = 0
 
     def limb(self, i: int) -> np.ndarray:
         """Limb node positions at sample ``i``, shape (n + 1, 2) [m] (upper limb)."""
@@ -678,7 +698,10 @@ class Motion:
         return pts
 
     def string(self, i: int) -> np.ndarray:
-        """The half string at sample ``i``: tip and centre, shape (2, 2) [m]."""
+        """The half string at sample ``i``, from the tip to the centre, shape (k, 2) [m]: the
+        tip and the centre (straight string, k = 2) or every node (flexible, k = m + 1)."""
+        if self.string_nodes is not None:
+            return self.string_nodes[i]
         return np.array([self.limb(i)[-1], [self.centre[i], 0.0]])
 
     def sample(self, t: float) -> int:
@@ -822,6 +845,107 @@ def _dt(p: _Problem, cfl: float | None, dt: float | None, method: str) -> float:
     return min(cfl / p.omega_max, p.t_scale / 100.0)
 
 
+STRING_MODELS = ("flexible", "straight")
+DEFAULT_STRING_MODEL = "straight"   # when neither the bow file nor the call names one
+
+
+def _string_model(bow: Bow, string_model: str | None) -> str:
+    model = bow.string.model if string_model is None else string_model
+    if model is None:
+        model = DEFAULT_STRING_MODEL
+    if model not in STRING_MODELS:
+        raise ValueError(f"string_model: one of {', '.join(STRING_MODELS)}, got {model!r}")
+    return model
+
+
+def _check_segments(segments) -> int:
+    from .flexible import DEFAULT_SEGMENTS
+    if segments is None:
+        return DEFAULT_SEGMENTS
+    if isinstance(segments, bool) or int(segments) != segments or segments < 1:
+        raise ValueError(f"segments: need an integer number of string segments >= 1 (per half "
+                         f"string), got {segments!r}")
+    return int(segments)
+
+
+def _flex_dt(p: _Problem, m: int, cfl: float | None, dt: float | None, method: str) -> float:
+    """Time step of a flexible-string shot: the limb's and the string's highest frequencies."""
+    from .flexible import limb_omega, string_omega
+    if method != "verlet":
+        raise ValueError(f"method: the flexible string is integrated with 'verlet' only, got "
+                         f"{method!r}")
+    omega = max(limb_omega(p, m), string_omega(p, m))
+    if dt is not None:
+        if not (math.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt: must be positive, got {dt!r}")
+        if dt * omega > _CFL_LIMIT[method]:
+            raise ValueError(f"dt: {dt:g} s is beyond the stability limit of verlet for this "
+                             f"bow and string ({_CFL_LIMIT[method] / omega:.3g} s: the fastest "
+                             f"mode has omega = {omega:.4g} rad/s)")
+        return float(dt)
+    limit = _CFL_LIMIT[method]
+    cfl = DEFAULT_CFL[method] if cfl is None else cfl
+    if not (math.isfinite(cfl) and 0 < cfl <= limit):
+        raise ValueError(f"cfl: must be in (0, {limit}] (the stability limit of {method}), "
+                         f"got {cfl!r}")
+    return min(cfl / omega, p.t_scale / 100.0)
+
+
+def _flex_result(p: _Problem, raw, dt: float, record: bool, m: int) -> Motion:
+    from . import flexible as fx
+    if raw.error is not None:
+        raise _fail(p, raw.error)
+    ex = raw.exit
+    n = p.n
+    b = fx._FBatch([p], m)
+    th0, P0, xc0 = fx._initial(b, [p])
+    ex_state = (ex["th"], ex["P"], ex["xc"], ex["w"], ex["VP"], ex["vc"], ex["xc"], ex["vc"],
+                ex["T"], ex["D"], 0.0)
+    if record:
+        keep = raw.t < ex["t"]
+        time = np.append(raw.t[keep], ex["t"])
+        cols = [np.concatenate([s[keep], np.asarray(e)[None]]) for s, e in
+                zip(raw.state, ex_state)]
+    else:
+        time = np.array([0.0, ex["t"]])
+        start = (th0[0], P0[0], xc0[0], np.zeros(n), np.zeros_like(P0[0]), 0.0, xc0[0], 0.0,
+                 np.full(m, p.curve.tension[-1]), 0.0, p.curve.tension[-1] * 0.0)
+        cols = [np.stack([np.asarray(a, dtype=float), np.asarray(e, dtype=float)])
+                for a, e in zip(start, ex_state)]
+    th, P, xc, w, VP, vc, xa, va, T, Dis, F = cols
+    if not record:
+        # the release's contact force: the static draw force
+        F = np.array([p.curve.draw_weight, 0.0])
+    parts = fx._energies(b, th, P, xc, w, VP, vc, xa, va)
+    parts["dissipated"] = Dis + p.draw_loss
+    A = p.curve.stored_energy
+    balance = {k: float(parts[k][-1]) for k in ("arrow", "string_kinetic", "limb_kinetic",
+                                                "potential", "dissipated")}
+    err = (sum(balance.values()) - A) / A
+    brace = p.bow.brace
+    static = np.where(xa > brace, p.curve.force_at(np.clip(xa, brace, p.bow.draw)), 0.0)
+    speed = float(-ex["vc"])
+    if not (math.isfinite(speed) and speed > 0):
+        raise DynamicsError(f"[arrow] mass_gr: the arrow does not leave the string with a "
+                            f"forward speed (got {speed:g} m/s)")
+    _, _, _, _, tip = fx._limb_kin(b, th)
+    nodes = fx._nodes(b, tip, P, xc)
+    shot = Shot(model="detailed", arrow_mass=p.arrow_mass, draw_weight=p.curve.draw_weight,
+                stored_energy=A, arrow_speed=speed, exit_time=float(ex["t"]),
+                energy_balance=balance, time=time, arrow_position=xa,
+                arrow_velocity=va, arrow_force=F, string_tension=T[:, 0], static_force=static,
+                tip_position=tip,
+                exit_state={"string_model": "flexible", "segments": m,
+                            "separations": raw.separations, "recontacts": raw.recontacts,
+                            "impact_loss": 2.0 * raw.impact_loss / 2.0,
+                            "free_time": ex["free_t"], "energy_error": float(err)},
+                params={"n": n, "segments": m, "dt": float(dt)})
+    return Motion(shot=shot, n=n, dt=float(dt), time=time, theta=th, centre=xc,
+                  tension=T[:, 0], energy=parts, energy_error=float(err), h=p.h, y0=p.y0,
+                  string_model="flexible", string_nodes=nodes, arrow=xa, contact_force=F,
+                  segment_tension=T, separations=raw.separations, recontacts=raw.recontacts)
+
+
 def _check_n(n: int) -> int:
     if isinstance(n, bool) or int(n) != n or n < 2:
         raise ValueError(f"n: need an integer number of bars >= 2, got {n!r}")
@@ -830,7 +954,8 @@ def _check_n(n: int) -> int:
 
 def simulate(bow: Bow, arrow_mass: float | None = None, n: int = DEFAULT_N,
              dt: float | None = None, cfl: float | None = None, method: str = DEFAULT_METHOD,
-             record: bool = True) -> Motion:
+             record: bool = True, string_model: str | None = None,
+             segments: int | None = None, recontact: bool = True) -> Motion:
     """Shoot ``bow`` with the detailed model and keep the whole motion.
 
     Parameters
@@ -850,6 +975,16 @@ def simulate(bow: Bow, arrow_mass: float | None = None, n: int = DEFAULT_N,
         default) or classical Runge–Kutta (fourth order, four evaluations per step).
     record : bool
         Keep every time step (shapes and histories); False keeps release and exit only.
+    string_model : {"flexible", "straight"}, optional
+        The string: a chain of point masses that flexes, with the arrow in unilateral contact
+        (:mod:`bowlib.models.flexible`), or Kooi's straight string.  Default the bow file's
+        ``[string] model``.
+    segments : int, optional
+        Flexible string: segments per half string (default
+        :data:`bowlib.models.flexible.DEFAULT_SEGMENTS`).
+    recontact : bool
+        Flexible string: follow the arrow after it leaves the string, and let the string catch
+        it again (default); False takes the first separation as the exit.
 
     Returns
     -------
@@ -863,7 +998,14 @@ def simulate(bow: Bow, arrow_mass: float | None = None, n: int = DEFAULT_N,
         drawn.
     """
     n = _check_n(n)
+    model = _string_model(bow, string_model)
     p = _problems([bow], [arrow_mass], n)[0]
+    if model == "flexible" and p.mh > 0:
+        from .flexible import integrate as flex_integrate
+        m = _check_segments(segments)
+        step = _flex_dt(p, m, cfl, dt, method)
+        raw = flex_integrate([p], np.array([step]), m, record, recontact)[0]
+        return _flex_result(p, raw, step, record, m)
     step = _dt(p, cfl, dt, method)
     raw = _integrate([p], np.array([step]), record, method)[0]
     return _result(p, raw, step, record)
@@ -871,15 +1013,19 @@ def simulate(bow: Bow, arrow_mass: float | None = None, n: int = DEFAULT_N,
 
 def shoot(bow: Bow, arrow_mass: float | None = None, n: int = DEFAULT_N,
           dt: float | None = None, cfl: float | None = None,
-          method: str = DEFAULT_METHOD) -> Shot:
+          method: str = DEFAULT_METHOD, string_model: str | None = None,
+          segments: int | None = None, recontact: bool = True) -> Shot:
     """Shoot ``bow`` with the detailed model: the :class:`~bowlib.shot.Shot` of
     :func:`simulate` (same parameters)."""
-    return simulate(bow, arrow_mass, n=n, dt=dt, cfl=cfl, method=method).shot
+    return simulate(bow, arrow_mass, n=n, dt=dt, cfl=cfl, method=method,
+                    string_model=string_model, segments=segments, recontact=recontact).shot
 
 
 def shoot_many(bows: Bow | Sequence[Bow], arrow_masses: Sequence[float | None] | None = None,
                n: int = DEFAULT_N, cfl: float | None = None, method: str = DEFAULT_METHOD,
-               record: bool = True, errors: str = "raise") -> list[Shot | DynamicsError]:
+               record: bool = True, errors: str = "raise", string_model: str | None = None,
+               segments: int | None = None,
+               recontact: bool = True) -> list[Shot | DynamicsError]:
     """Many shots at once, integrated as one vectorised batch (same results as :func:`shoot`,
     several times faster per shot).
 
@@ -895,6 +1041,8 @@ def shoot_many(bows: Bow | Sequence[Bow], arrow_masses: Sequence[float | None] |
         Keep the histories in each Shot (False: release and exit only, less memory).
     errors : {"raise", "return"}
         On a shot that cannot be made: raise its DynamicsError, or put it in the list.
+    string_model, segments, recontact :
+        As in :func:`simulate` (``string_model`` None: each bow file's ``[string] model``).
     """
     n = _check_n(n)
     if isinstance(bows, Bow):
@@ -907,17 +1055,36 @@ def shoot_many(bows: Bow | Sequence[Bow], arrow_masses: Sequence[float | None] |
         raise ValueError(f"shoot_many: {len(bows)} bows but {len(arrow_masses)} arrow masses")
     if errors not in ("raise", "return"):
         raise ValueError(f"errors: 'raise' or 'return', got {errors!r}")
+    models = [_string_model(b, string_model) for b in bows]
     probs = _problems(bows, arrow_masses, n)
-    steps = np.array([_dt(p, cfl, None, method) for p in probs])
-    raws = _integrate(probs, steps, record, method)
-    out: list = []
-    for p, raw, step in zip(probs, raws, steps):
-        try:
-            out.append(_result(p, raw, step, record).shot)
-        except DynamicsError as exc:
-            if errors == "raise":
-                raise
-            out.append(exc)
+    flex = [mod == "flexible" and p.mh > 0 for mod, p in zip(models, probs)]
+    out: list = [None] * len(probs)
+    straight = [i for i, f in enumerate(flex) if not f]
+    if straight:
+        sp = [probs[i] for i in straight]
+        steps = np.array([_dt(p, cfl, None, method) for p in sp])
+        raws = _integrate(sp, steps, record, method)
+        for i, p, raw, step in zip(straight, sp, raws, steps):
+            try:
+                out[i] = _result(p, raw, step, record).shot
+            except DynamicsError as exc:
+                if errors == "raise":
+                    raise
+                out[i] = exc
+    bent = [i for i, f in enumerate(flex) if f]
+    if bent:
+        from .flexible import integrate as flex_integrate
+        m = _check_segments(segments)
+        fp = [probs[i] for i in bent]
+        steps = np.array([_flex_dt(p, m, cfl, None, method) for p in fp])
+        raws = flex_integrate(fp, steps, m, record, recontact)
+        for i, p, raw, step in zip(bent, fp, raws, steps):
+            try:
+                out[i] = _flex_result(p, raw, step, record, m).shot
+            except DynamicsError as exc:
+                if errors == "raise":
+                    raise
+                out[i] = exc
     return out
 
 
