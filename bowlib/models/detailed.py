@@ -898,25 +898,23 @@ def _flex_result(p: _Problem, raw, dt: float, record: bool, m: int) -> Motion:
     ex = raw.exit
     n = p.n
     b = fx._FBatch([p], m)
-    th0, P0, xc0 = fx._initial(b, [p])
-    ex_state = (ex["th"], ex["P"], ex["xc"], ex["w"], ex["VP"], ex["vc"], ex["xc"], ex["vc"],
-                ex["T"], ex["D"], 0.0)
+    b._derived_flex()
+    ex_state = (ex["th"], ex["Z"], ex["w"], ex["VZ"], ex["Z"][-1, 0], ex["va"], ex["T"], ex["D"],
+                0.0)
     if record:
         keep = raw.t < ex["t"]
         time = np.append(raw.t[keep], ex["t"])
-        cols = [np.concatenate([s[keep], np.asarray(e)[None]]) for s, e in
+        cols = [np.concatenate([s[keep], np.asarray(e, dtype=float)[None]]) for s, e in
                 zip(raw.state, ex_state)]
     else:
+        th0, Z0 = fx._initial(b, [p])
         time = np.array([0.0, ex["t"]])
-        start = (th0[0], P0[0], xc0[0], np.zeros(n), np.zeros_like(P0[0]), 0.0, xc0[0], 0.0,
-                 np.full(m, p.curve.tension[-1]), 0.0, p.curve.tension[-1] * 0.0)
+        start = (th0[0], Z0[0], np.zeros(n), np.zeros_like(Z0[0]), Z0[0, -1, 0], 0.0,
+                 np.full(m, p.curve.tension[-1]), 0.0, p.curve.draw_weight)
         cols = [np.stack([np.asarray(a, dtype=float), np.asarray(e, dtype=float)])
                 for a, e in zip(start, ex_state)]
-    th, P, xc, w, VP, vc, xa, va, T, Dis, F = cols
-    if not record:
-        # the release's contact force: the static draw force
-        F = np.array([p.curve.draw_weight, 0.0])
-    parts = fx._energies(b, th, P, xc, w, VP, vc, xa, va)
+    th, Z, w, VZ, xa, va, T, Dis, F = cols
+    parts = fx._energies(b, th, Z, w, VZ, va)
     parts["dissipated"] = Dis + p.draw_loss
     A = p.curve.stored_energy
     balance = {k: float(parts[k][-1]) for k in ("arrow", "string_kinetic", "limb_kinetic",
@@ -924,23 +922,23 @@ def _flex_result(p: _Problem, raw, dt: float, record: bool, m: int) -> Motion:
     err = (sum(balance.values()) - A) / A
     brace = p.bow.brace
     static = np.where(xa > brace, p.curve.force_at(np.clip(xa, brace, p.bow.draw)), 0.0)
-    speed = float(-ex["vc"])
+    speed = float(-ex["va"])
     if not (math.isfinite(speed) and speed > 0):
         raise DynamicsError(f"[arrow] mass_gr: the arrow does not leave the string with a "
                             f"forward speed (got {speed:g} m/s)")
-    _, _, _, _, tip = fx._limb_kin(b, th)
-    nodes = fx._nodes(b, tip, P, xc)
+    _, _, _, _, tipx, tipy = fx._limb_kin(b, th)
+    nodes = fx._nodes(b, tipx, tipy, Z)
     shot = Shot(model="detailed", arrow_mass=p.arrow_mass, draw_weight=p.curve.draw_weight,
                 stored_energy=A, arrow_speed=speed, exit_time=float(ex["t"]),
                 energy_balance=balance, time=time, arrow_position=xa,
                 arrow_velocity=va, arrow_force=F, string_tension=T[:, 0], static_force=static,
-                tip_position=tip,
+                tip_position=nodes[:, 0],
                 exit_state={"string_model": "flexible", "segments": m,
                             "separations": raw.separations, "recontacts": raw.recontacts,
-                            "impact_loss": 2.0 * raw.impact_loss / 2.0,
-                            "free_time": ex["free_t"], "energy_error": float(err)},
+                            "impact_loss": raw.impact_loss, "free_time": ex["free_t"],
+                            "energy_error": float(err)},
                 params={"n": n, "segments": m, "dt": float(dt)})
-    return Motion(shot=shot, n=n, dt=float(dt), time=time, theta=th, centre=xc,
+    return Motion(shot=shot, n=n, dt=float(dt), time=time, theta=th, centre=Z[:, -1, 0],
                   tension=T[:, 0], energy=parts, energy_error=float(err), h=p.h, y0=p.y0,
                   string_model="flexible", string_nodes=nodes, arrow=xa, contact_force=F,
                   segment_tension=T, separations=raw.separations, recontacts=raw.recontacts)

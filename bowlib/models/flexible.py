@@ -44,6 +44,8 @@ from typing import Sequence
 
 import numpy as np
 
+from scipy.linalg.lapack import dgtsv as _dgtsv
+
 from . import detailed as d
 
 __all__ = ["DEFAULT_SEGMENTS", "FREE_GAP", "integrate"]
@@ -51,6 +53,7 @@ __all__ = ["DEFAULT_SEGMENTS", "FREE_GAP", "integrate"]
 DEFAULT_SEGMENTS = 8     # segments per half string
 FREE_GAP = 0.25          # the arrow is free once it is this fraction of the brace height ahead
 TENSION_FACTOR = 3.0     # highest string tension in the shot / the largest static one (dt)
+INEXT_DAMP = 0.0         # (l̇·this/dt) against the drift of inextensible segments
 SLACK_TOL = 1e-6         # relative shortening below which an inextensible segment counts as slack
 
 
@@ -107,26 +110,29 @@ class _FBatch(d._Batch):
         self.active = np.ones((len(probs), m), dtype=bool)
         self.brace = np.array([p.bow.brace for p in probs])
 
-    def _derived(self) -> None:
-        super()._derived()
+
+def _derived_flex(b: "_FBatch") -> None:
+    b.inv_mu = 1.0 / b.mu
+    b.comp = np.where(b.inext, 0.0, 1.0 / b.k_seg)      # compliance of a segment [m/N]
+    b.any_inext = bool(np.any(b.inext))
+
+
+_FBatch._derived_flex = _derived_flex
 
 
 def _limb_kin(b: _FBatch, th: np.ndarray):
-    """Sines, cosines, tip position and the Jacobian rows of the tip (2, n per shot)."""
+    """Sines, cosines (times h) and the tip position."""
     s, c = np.sin(th), np.cos(th)
     hs, hc = b.hcol * s, b.hcol * c
-    tip = np.stack([hs.sum(axis=1), b.y0 + hc.sum(axis=1)], axis=1)
-    return s, c, hs, hc, tip
+    return s, c, hs, hc, hs.sum(axis=1), b.y0 + hc.sum(axis=1)
 
 
-def _nodes(b: _FBatch, tip: np.ndarray, P: np.ndarray, xc: np.ndarray) -> np.ndarray:
-    """All string nodes (B, m + 1, 2): tip, interior, centre."""
-    B = tip.shape[0]
-    X = np.empty((B, b.m + 1, 2))
-    X[:, 0] = tip
-    X[:, 1:-1] = P
-    X[:, -1, 0] = xc
-    X[:, -1, 1] = 0.0
+def _nodes(b: _FBatch, tipx, tipy, Z: np.ndarray) -> np.ndarray:
+    """All string nodes (..., m + 1, 2): the tip, then ``Z`` (interior nodes and the centre)."""
+    X = np.empty(Z.shape[:-2] + (b.m + 1, 2))
+    X[..., 0, 0] = tipx
+    X[..., 0, 1] = tipy
+    X[..., 1:, :] = Z
     return X
 
 
@@ -140,218 +146,157 @@ def _solve_limb(A: np.ndarray, R: np.ndarray) -> np.ndarray:
     return np.linalg.solve(A, R)
 
 
-def _tri_matrix(b: _FBatch, e: np.ndarray, Wt: np.ndarray, Mc: np.ndarray) -> np.ndarray:
-    """The segments' mobility matrix A (B, m, m): l̈ = A·T + (terms without tension)."""
-    m = b.m
-    B = e.shape[0]
-    A = np.zeros((B, m, m))
-    inv_mu = 1.0 / b.mu
-    diag = np.empty((B, m))
-    # node i (end of segment i), node i − 1 (start)
-    diag[:, :] = -inv_mu[:, None]
-    diag[:, -1] = -(e[:, -1, 0] ** 2) / Mc
-    e1 = e[:, 0]
-    tipmob = np.einsum("bi,bij,bj->b", e1, Wt, e1)
-    if m > 1:
-        diag[:, 0] -= tipmob
-        diag[:, 1:] -= inv_mu[:, None]
-        off = (e[:, :-1] * e[:, 1:]).sum(axis=2) * inv_mu[:, None]
-        ii = np.arange(m - 1)
-        A[:, ii, ii + 1] = off
-        A[:, ii + 1, ii] = off
-    else:
-        diag[:, 0] -= tipmob
-    ii = np.arange(m)
-    A[:, ii, ii] = diag
-    return A
-
-
-def _tsolve(A: np.ndarray, r: np.ndarray) -> np.ndarray:
-    if A.shape[0] == 1:
-        _, _, x, info = d._dgesv(A[0], r[0])
-        if info != 0:
-            return np.full_like(r, np.nan)
-        return x[None]
-    return np.linalg.solve(A, r[:, :, None])[:, :, 0]
+def _tri_solve(dg: np.ndarray, off: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """Solve the symmetric tridiagonal systems (diagonal ``dg`` (B, m), off-diagonal ``off``
+    (B, m − 1)) for ``r`` (B, m)."""
+    B, m = dg.shape
+    if B == 1:
+        if m == 1:
+            return r / dg
+        _, _, _, x, info = _dgtsv(off[0], dg[0], off[0], r[0])
+        return x[None] if info == 0 else np.full_like(r, np.nan)
+    # Thomas algorithm, vectorised over the batch
+    cp = np.empty((B, m))
+    dp = np.empty((B, m))
+    cp[:, 0] = (off[:, 0] / dg[:, 0]) if m > 1 else 0.0
+    dp[:, 0] = r[:, 0] / dg[:, 0]
+    for i in range(1, m):
+        den = dg[:, i] - off[:, i - 1] * cp[:, i - 1]
+        if i < m - 1:
+            cp[:, i] = off[:, i] / den
+        dp[:, i] = (r[:, i] - off[:, i - 1] * dp[:, i - 1]) / den
+    x = np.empty((B, m))
+    x[:, -1] = dp[:, -1]
+    for i in range(m - 2, -1, -1):
+        x[:, i] = dp[:, i] - cp[:, i] * x[:, i + 1]
+    return x
 
 
 @dataclass
 class _Eval:
-    """One evaluation of the accelerations (and what the projections reuse)."""
+    """One evaluation: accelerations, tensions, friction power, and the segments' state."""
 
-    a_th: np.ndarray
-    a_P: np.ndarray
-    a_c: np.ndarray
-    T: np.ndarray          # segment tensions (B, m)
-    power: np.ndarray      # friction power of the half bow
+    a_th: np.ndarray       # bar angles (B, n)
+    a_Z: np.ndarray        # string nodes 1..m (B, m, 2) (centre: y = 0)
+    T: np.ndarray          # segment tensions (B, m) [N]
+    power: np.ndarray      # friction power of the half bow [W]
     ML: np.ndarray         # limb mass matrix (B, n, n)
-    MJ: np.ndarray         # M_L^-1 J^T (B, n, 2)
-    A: np.ndarray          # the segments' mobility matrix
-    e: np.ndarray          # unit vectors of the segments (B, m, 2)
-    Mc: np.ndarray         # centre mass (with the arrow while in contact)
 
 
-def _rhs(b: _FBatch, th, P, xc, w, VP, vc, dt, fix_active: bool = False) -> _Eval:
-    """Accelerations, tensions and friction power at a state."""
+def _rhs(b: _FBatch, th, Z, w, VZ, rho) -> _Eval:
+    """Accelerations and tensions at a state (velocity-dependent terms from ``w``, ``VZ``).
+
+    Each taut segment i obeys ``l̈_i = (T_i·c_i − g_i)·rho`` (c_i its compliance, g_i its
+    stretch, rho = 2/dt²; inextensible: c_i = 0, with ``− l̇_i/dt`` against drift), with
+    ``l̈ = A·T + bvec`` from the equations of motion: a tridiagonal system in T."""
     n, m = b.n, b.m
     B = th.shape[0]
-    s, c, hs, hc, tip = _limb_kin(b, th)
-    # limb mass matrix and its centripetal terms
-    dth = th[:, :, None] - th[:, None, :]
-    ML = b.h2S * np.cos(dth)
-    SS = b.h2S * np.sin(dth)
-    w2 = w * w
+    Pm = np.empty((B, 2 * n, 2))
+    c = np.cos(th)
+    s = np.sin(th)
+    Pm[:, :n, 0] = c
+    Pm[:, :n, 1] = s
+    Pm[:, n:, 0] = s
+    Pm[:, n:, 1] = -c
+    K = Pm[:, :n].transpose(0, 2, 1)                # rows cos θ, sin θ
+    Zc = Pm @ K                                     # cos(θj − θk), then sin(θj − θk)
+    ML = b.h2S * Zc[:, :n]
+    Y = np.empty((B, n, 3))
+    Y[:, :, 0] = w
+    Y[:, :, 1] = w * w
+    Y[:, :, 2] = 1.0
+    KY = K @ Y                                      # Σ cos θ·(w, w², 1), Σ sin θ·(...)
     mom, power = d._moments(b, th, w)
     mom[:, :-1] -= mom[:, 1:]
-    f_th = -mom - (SS @ w2[:, :, None])[:, :, 0]
+    hh = b.hcol
     R = np.empty((B, n, 3))
-    R[:, :, 0] = f_th
-    R[:, :, 1] = hc                 # J^T: d(tip x)/d theta = h cos, d(tip y)/d theta = −h sin
-    R[:, :, 2] = -hs
+    R[:, :, 0] = -mom - ((b.h2S * Zc[:, n:]) @ Y[:, :, 1:2])[:, :, 0]
+    R[:, :, 1] = hh * c             # J^T: d(tip x)/dθ = h cos θ, d(tip y)/dθ = −h sin θ
+    R[:, :, 2] = -hh * s
     X = _solve_limb(ML, R)
-    a0 = X[:, :, 0]
-    MJ = X[:, :, 1:]
-    Jt = np.stack([hc, -hs], axis=1)                  # (B, 2, n)
-    Wt = Jt @ MJ                                      # tip mobility (B, 2, 2)
-    ctip = np.stack([-(hs * w2).sum(axis=1), -(hc * w2).sum(axis=1)], axis=1)
-    a_tip_free = (Jt @ a0[:, :, None])[:, :, 0] + ctip
-    # segments
-    Xn = _nodes(b, tip, P, xc)
-    vtip = np.stack([(hc * w).sum(axis=1), -(hs * w).sum(axis=1)], axis=1)
-    V = np.empty_like(Xn)
-    V[:, 0] = vtip
-    V[:, 1:-1] = VP
-    V[:, -1, 0] = vc
-    V[:, -1, 1] = 0.0
-    sv = np.diff(Xn, axis=1)
-    sd = np.diff(V, axis=1)
+    a0, MJx, MJy = X[:, :, 0], X[:, :, 1], X[:, :, 2]
+    KX = K @ X                                      # (B, 2, 3)
+    h1 = b.h
+    W00 = h1 * KX[:, 0, 1]
+    W01 = h1 * KX[:, 0, 2]
+    W11 = -h1 * KX[:, 1, 2]
+    afx = h1 * (KX[:, 0, 0] - KY[:, 1, 1])
+    afy = -h1 * (KX[:, 1, 0] + KY[:, 0, 1])
+    Xn = _nodes(b, h1 * KY[:, 1, 2], b.y0 + h1 * KY[:, 0, 2], Z)
+    Vn = _nodes(b, h1 * KY[:, 0, 0], -h1 * KY[:, 1, 0], VZ)
+    sv = Xn[:, 1:] - Xn[:, :-1]
+    sd = Vn[:, 1:] - Vn[:, :-1]
     l = np.sqrt((sv * sv).sum(axis=2))
     e = sv / l[:, :, None]
     ldot = (e * sd).sum(axis=2)
     kappa = ((sd * sd).sum(axis=2) - ldot * ldot) / l
+    e1x, e1y = e[:, 0, 0], e[:, 0, 1]
     Mc = b.Mc0 + np.where(b.contact, b.ma, 0.0)
-    A = _tri_matrix(b, e, Wt, Mc)
-    bvec = kappa.copy()
-    bvec[:, 0] -= (e[:, 0] * a_tip_free).sum(axis=1)
+    dg = np.empty((B, m))
+    dg[:, :] = -2.0 * b.inv_mu[:, None]
+    dg[:, 0] = -b.inv_mu - (e1x * e1x * W00 + 2.0 * e1x * e1y * W01 + e1y * e1y * W11)
+    ecx = e[:, -1, 0]
+    if m > 1:
+        dg[:, -1] = -b.inv_mu - ecx * ecx / Mc
+    else:
+        dg[:, 0] += b.inv_mu - ecx * ecx / Mc
+    off = (e[:, :-1] * e[:, 1:]).sum(axis=2) * b.inv_mu[:, None]
+    bvec = kappa
+    bvec[:, 0] -= e1x * afx + e1y * afy
     g = l - b.ls0[:, None]
-    rho = 2.0 / (dt * dt)
-    elastic = ~b.inext
-    # rows: inextensible  A T = −b ;  elastic  (A − rho/k) T = −b − rho g
-    comp = np.where(elastic, rho / b.k_seg, 0.0)
-    rhs_el = np.where(elastic[:, None], -bvec - rho[:, None] * g, -bvec)
-    active = b.active
-    if not fix_active:
-        # candidates: elastic segments predicted taut; inextensible ones at full length
-        tr_free = np.where(elastic[:, None], g + bvec / rho[:, None], g + 1.0)
-        active = np.where(elastic[:, None], tr_free > 0, g > -SLACK_TOL * b.ls0[:, None])
-        active |= b.active & (g > -SLACK_TOL * b.ls0[:, None])
-    for _ in range(4):
-        M = A.copy()
-        ii = np.arange(m)
-        M[:, ii, ii] -= comp[:, None]
-        off = ~active
-        if off.any():
-            M = np.where(off[:, :, None] | off[:, None, :], 0.0, M)
-            M[:, ii, ii] = np.where(off, 1.0, M[:, ii, ii])
-        r = np.where(active, rhs_el, 0.0)
-        T = _tsolve(M, r)
-        neg = active & (T < 0)
-        if not neg.any():
+    r = -bvec - rho[:, None] * g
+    if b.any_inext:
+        r -= np.where(b.inext, INEXT_DAMP, 0.0)[:, None] * ldot * np.sqrt(rho / 2.0)[:, None]
+    dgc = dg - (rho[:, None] * b.comp[:, None])
+    taut_in = g > -SLACK_TOL * b.ls0[:, None]
+    active = np.where(b.inext[:, None], b.active & taut_in, b.active)
+    for it in range(6):
+        if active.all():
+            T = _tri_solve(dgc, off, r)
+        else:
+            on = active.astype(float)
+            o2 = on[:, :-1] * on[:, 1:]
+            T = _tri_solve(np.where(active, dgc, 1.0), off * o2, r * on)
+        # slack segments: tension would be negative; taut again: the free stretch is positive
+        lddot = dg * T + bvec
+        lddot[:, 1:] += off * T[:, :-1]
+        lddot[:, :-1] += off * T[:, 1:]
+        trial = np.where(b.inext[:, None], taut_in & (lddot + INEXT_DAMP * ldot * np.sqrt(rho / 2.0)[:, None]
+                                                        + rho[:, None] * g > 0),
+                         g + lddot / rho[:, None] > 0)
+        new = np.where(active, T >= 0, trial)
+        if (new == active).all():
             break
-        active = active & ~neg
+        active = new
     b.active = active
     T = np.where(active, T, 0.0)
-    # accelerations
-    a_th = a0 + MJ[:, :, 0] * (T[:, 0] * e[:, 0, 0])[:, None] + \
-        MJ[:, :, 1] * (T[:, 0] * e[:, 0, 1])[:, None]
-    Fn = np.zeros_like(Xn)
     Ts = T[:, :, None] * e
-    Fn[:, :-1] += Ts
-    Fn[:, 1:] -= Ts
-    a_P = Fn[:, 1:-1] / b.mu[:, None, None]
-    a_c = Fn[:, -1, 0] / Mc
-    return _Eval(a_th, a_P, a_c, T, power, ML, MJ, A, e, Mc)
+    F = -Ts
+    F[:, :-1] += Ts[:, 1:]
+    a_Z = F * b.inv_mu[:, None, None]
+    a_Z[:, -1, 0] = F[:, -1, 0] / Mc
+    a_Z[:, -1, 1] = 0.0
+    a_th = a0 + MJx * (T[:, 0] * e1x)[:, None] + MJy * (T[:, 0] * e1y)[:, None]
+    return _Eval(a_th, a_Z, T, power, ML)
 
 
-def _impulse_apply(b, ev: _Eval, Q: np.ndarray):
-    """Changes of (theta, P, xc) from tension impulses Q (B, m) along the segments."""
-    e = ev.e
-    d_th = ev.MJ[:, :, 0] * (Q[:, 0] * e[:, 0, 0])[:, None] + \
-        ev.MJ[:, :, 1] * (Q[:, 0] * e[:, 0, 1])[:, None]
-    Fn = np.zeros((Q.shape[0], b.m + 1, 2))
-    Qs = Q[:, :, None] * e
-    Fn[:, :-1] += Qs
-    Fn[:, 1:] -= Qs
-    return d_th, Fn[:, 1:-1] / b.mu[:, None, None], Fn[:, -1, 0] / ev.Mc
-
-
-def _project(b: _FBatch, ev: _Eval, err: np.ndarray, rows: np.ndarray):
-    """Impulses Q that cancel ``err`` (B, m) on ``rows`` (linearised with the mobility A)."""
-    m = b.m
-    ii = np.arange(m)
-    M = np.where(rows[:, :, None] & rows[:, None, :], ev.A, 0.0)
-    M[:, ii, ii] = np.where(rows, ev.A[:, ii, ii], 1.0)
-    Q = _tsolve(M, np.where(rows, -err, 0.0))
-    return np.where(rows, Q, 0.0)
-
-
-def _seg_state(b, th, P, xc, w=None, VP=None, vc=None):
-    s, c, hs, hc, tip = _limb_kin(b, th)
-    Xn = _nodes(b, tip, P, xc)
-    sv = np.diff(Xn, axis=1)
-    l = np.sqrt((sv * sv).sum(axis=2))
-    if w is None:
-        return l, None
-    vtip = np.stack([(hc * w).sum(axis=1), -(hs * w).sum(axis=1)], axis=1)
-    V = np.empty_like(Xn)
-    V[:, 0] = vtip
-    V[:, 1:-1] = VP
-    V[:, -1, 0] = vc
-    V[:, -1, 1] = 0.0
-    ldot = (sv * np.diff(V, axis=1)).sum(axis=2) / l
-    return l, ldot
-
-
-def _project_positions(b, ev, th, P, xc):
-    if b.no_inext:
-        return th, P, xc
-    l, _ = _seg_state(b, th, P, xc)
-    g = l - b.ls0[:, None]
-    rows = b.inext[:, None] & ((g > 0) | (b.active & (g > -SLACK_TOL * b.ls0[:, None])))
-    if not rows.any():
-        return th, P, xc
-    Q = _project(b, ev, g, rows)
-    dth, dP, dxc = _impulse_apply(b, ev, Q)
-    return th + dth, P + dP, xc + dxc
-
-
-def _project_velocities(b, ev, th, P, xc, w, VP, vc):
-    if b.no_inext:
-        return w, VP, vc
-    l, ldot = _seg_state(b, th, P, xc, w, VP, vc)
-    g = l - b.ls0[:, None]
-    rows = b.inext[:, None] & (g > -SLACK_TOL * b.ls0[:, None]) & (b.active | (ldot > 0))
-    if not rows.any():
-        return w, VP, vc
-    Q = _project(b, ev, ldot, rows)
-    dth, dP, dxc = _impulse_apply(b, ev, Q)
-    return w + dth, VP + dP, vc + dxc
-
-
-def _energies(b: _FBatch, th, P, xc, w, VP, vc, xa, va) -> dict:
-    """Energies of the whole bow [J] (arrays over the batch)."""
-    s, c, hs, hc, tip = _limb_kin(b, th)
-    vx = np.cumsum(hc * w, axis=1)
-    vy = -np.cumsum(hs * w, axis=1)
-    limb = 0.5 * np.sum(b.node_m * (vx * vx + vy * vy), axis=1)
-    vt2 = vx[:, -1] ** 2 + vy[:, -1] ** 2
-    string = 0.5 * b.mu * (0.5 * vt2 + (VP * VP).sum(axis=(1, 2))) + 0.5 * b.Mc0 * vc * vc
+def _energies(b: _FBatch, th, Z, w, VZ, va) -> dict:
+    """Energies of the whole bow [J] (arrays over the batch or over samples)."""
+    s, c, hs, hc, tipx, tipy = _limb_kin(b, th)
+    vx = np.cumsum(hc * w, axis=-1)
+    vy = -np.cumsum(hs * w, axis=-1)
+    limb = 0.5 * np.sum(b.node_m * (vx * vx + vy * vy), axis=-1)
+    vt2 = vx[..., -1] ** 2 + vy[..., -1] ** 2
+    v2 = (VZ * VZ).sum(axis=-1)
+    string = 0.5 * b.mu * (0.5 * vt2 + v2[..., :-1].sum(axis=-1)) + 0.5 * b.Mc0 * v2[..., -1]
     arrow = 0.5 * b.ma * va * va
     dd = d._bend(th, b.phi0)
-    U = 0.5 * np.sum(b.kb * dd * dd, axis=1)
-    l, _ = _seg_state(b, th, P, xc)
+    U = 0.5 * np.sum(b.kb * dd * dd, axis=-1)
+    X = _nodes(b, tipx, tipy, Z)
+    sv = X[..., 1:, :] - X[..., :-1, :]
+    l = np.sqrt((sv * sv).sum(axis=-1))
     strain = np.where(b.inext[:, None], 0.0, np.maximum(l / b.ls0[:, None] - 1.0, 0.0))
-    S = 0.5 * (b.EA_fin[:, None] * strain * strain * b.ls0[:, None]).sum(axis=1)
+    S = 0.5 * (b.EA_fin[:, None] * strain * strain * b.ls0[:, None]).sum(axis=-1)
     return {"arrow": 2 * arrow, "string_kinetic": 2 * string, "limb_kinetic": 2 * limb,
             "potential": 2 * (U + S - b.potential_brace)}
 
@@ -360,8 +305,8 @@ def _energies(b: _FBatch, th, P, xc, w, VP, vc, xa, va) -> dict:
 class FlexRaw:
     """Result of integrating one shot (internal)."""
 
-    t: list | None = None          # histories (lists of arrays, one per recorded step)
-    state: list | None = None
+    t: np.ndarray | None = None
+    state: list | None = None      # histories: th, Z, w, VZ, xa, va, T, D, contact force
     exit: dict | None = None
     error: tuple | None = None
     separations: int = 0
@@ -370,140 +315,138 @@ class FlexRaw:
 
 
 def _initial(b: _FBatch, probs):
+    """Release: the full-draw shape, the string straight (nodes 1..m, the last the centre)."""
     n, m = b.n, b.m
     th = np.stack([p.q0[:n] for p in probs])
     xc = np.array([p.q0[n] for p in probs])
-    _, _, _, _, tip = _limb_kin(b, th)
-    frac = np.arange(1, m) / m
-    cen = np.stack([xc, np.zeros_like(xc)], axis=1)
-    P = tip[:, None, :] + frac[None, :, None] * (cen - tip)[:, None, :]
-    return th, P, xc
+    _, _, _, _, tipx, tipy = _limb_kin(b, th)
+    frac = np.arange(1, m + 1) / m
+    Z = np.empty((len(probs), m, 2))
+    Z[:, :, 0] = tipx[:, None] + frac[None] * (xc - tipx)[:, None]
+    Z[:, :, 1] = tipy[:, None] * (1.0 - frac[None])
+    Z[:, -1, 1] = 0.0
+    return th, Z
 
 
 def integrate(probs: Sequence["d._Problem"], dts: np.ndarray, m: int, record: bool,
               recontact: bool = True) -> list[FlexRaw]:
     """Integrate a batch of shots (same n and m) from release until the arrow is free."""
     b = _FBatch(probs, m)
+    b._derived_flex()
     n = b.n
     B0 = len(probs)
     alive = np.arange(B0)
     raws = [FlexRaw() for _ in range(B0)]
-    th, P, xc = _initial(b, probs)
+    th, Z = _initial(b, probs)
     w = np.zeros_like(th)
-    VP = np.zeros_like(P)
-    vc = np.zeros(B0)
-    xa = xc.copy()
+    VZ = np.zeros_like(Z)
+    xa = Z[:, -1, 0].copy()
     va = np.zeros(B0)
     D = np.zeros(B0)
     dt = np.asarray(dts, dtype=float).copy()
+    rho = 2.0 / (dt * dt)
     t = np.zeros(B0)
     t_max = np.array([d.LATE * p.t_scale for p in probs])
     max_steps = max(d.MAX_STEPS, int(np.max(t_max / dt)) + 2)
-    ev = _rhs(b, th, P, xc, w, VP, vc, dt)
-    a_th, a_P, a_c, p = ev.a_th, ev.a_P, ev.a_c, ev.power
-    sep = np.zeros(B0, dtype=bool)          # separated at least once and now free-flying
+    ev = _rhs(b, th, Z, w, VZ, rho)
+    a_th, a_Z, p_fr = ev.a_th, ev.a_Z, ev.power
+    sep = np.zeros(B0, dtype=bool)
     exit_info: list = [None] * B0
     impact = np.zeros(B0)
     n_sep = np.zeros(B0, dtype=int)
     n_rec = np.zeros(B0, dtype=int)
-
     hist = []
-
-    def rec(rows, tt, th_, P_, xc_, w_, VP_, vc_, xa_, va_, T_, D_, F_):
-        hist.append((alive[rows], tt, th_, P_, xc_, w_, VP_, vc_, xa_, va_, T_, D_, F_))
-
     if record:
-        rec(np.arange(B0), t, th, P, xc, w, VP, vc, xa, va, ev.T, D,
-            np.where(b.contact, -b.ma * a_c, 0.0) * 2)
+        hist.append((alive, t, th, Z, w, VZ, xa, va, ev.T, D,
+                     2.0 * b.ma * np.maximum(-a_Z[:, -1, 0], 0.0)))
     for _ in range(max_steps):
         c = dt[:, None]
         c3 = dt[:, None, None]
         thn = th + c * w + (0.5 * c * c) * a_th
-        Pn = P + c3 * VP + (0.5 * c3 * c3) * a_P
-        xcn = xc + dt * vc + 0.5 * dt * dt * a_c
-        thn, Pn, xcn = _project_positions(b, ev, thn, Pn, xcn)
-        evn = _rhs(b, thn, Pn, xcn, w + c * a_th, VP + c3 * a_P, vc + dt * a_c, dt)
+        Zn = Z + c3 * VZ + (0.5 * c3 * c3) * a_Z
+        evn = _rhs(b, thn, Zn, w + c * a_th, VZ + c3 * a_Z, rho)
         wn = w + (0.5 * c) * (a_th + evn.a_th)
-        VPn = VP + (0.5 * c3) * (a_P + evn.a_P)
-        vcn = vc + 0.5 * dt * (a_c + evn.a_c)
-        Dn = D + dt * (p + evn.power)
-        a_thn, a_Pn, a_cn = evn.a_th, evn.a_P, evn.a_c
+        VZn = VZ + (0.5 * c3) * (a_Z + evn.a_Z)
+        Dn = D + dt * (p_fr + evn.power)
+        a_thn, a_Zn = evn.a_th, evn.a_Z
         if b.damped:
-            # (M_L + dt·Dm) w_new = M_L w  (limb only; the string's constraints follow)
-            Ml = evn.ML
-            rhs = (Ml @ wn[:, :, None])[:, :, 0]
-            wd = _solve_limb(Ml + dt[:, None, None] * b.Dm[:, :n, :n], rhs[:, :, None])[:, :, 0]
-            on = (b.beta > 0)[:, None]
-            wd = np.where(on, wd, wn)
-            Dn = Dn + 2.0 * dt * (wd * (b.Dm[:, :n, :n] @ wd[:, :, None])[:, :, 0]).sum(axis=1)
+            # (M_L + dt·Dm) w_new = M_L w: backward Euler on the limb's Kelvin–Voigt damping
+            Dm = b.Dm[:, :n, :n]
+            rhs = (evn.ML @ wn[:, :, None])
+            wd = _solve_limb(evn.ML + dt[:, None, None] * Dm, rhs)[:, :, 0]
+            wd = np.where((b.beta > 0)[:, None], wd, wn)
+            Dn = Dn + 2.0 * dt * (wd * (Dm @ wd[:, :, None])[:, :, 0]).sum(axis=1)
             a_thn = a_thn + (wd - wn) / c
             wn = wd
-        wn, VPn, vcn = _project_velocities(b, evn, thn, Pn, xcn, wn, VPn, vcn)
         b.turn_friction(thn)
         tn = t + dt
-        # the arrow: in contact it is the centre; free, it flies on
+        xcn, vcn, a_cn = Zn[:, -1, 0], VZn[:, -1, 0], a_Zn[:, -1, 0]
         xan = np.where(b.contact, xcn, xa + dt * va)
         van = np.where(b.contact, vcn, va)
-        # separation: the contact force -m a_c turns negative
+        # separation: the contact force −m·ẍ would turn to a pull
         part = b.contact & (a_cn >= 0.0)
+        changed = part.any()
         for j in np.nonzero(part)[0]:
-            f0, f1 = -a_c[j], -a_cn[j]
+            a_c = a_Z[j, -1, 0]
+            f0, f1 = -a_c, -a_cn[j]
             rr = min(max(f0 / (f0 - f1), 0.0), 1.0) if f0 > f1 else 1.0
             te = t[j] + rr * dt[j]
-            xe = d._hermite(xc[j], xcn[j], vc[j], vcn[j], dt[j], rr)
-            ve = d._hermite(vc[j], vcn[j], a_c[j], a_cn[j], dt[j], rr)
-            qe = d._hermite(th[j], thn[j], w[j], wn[j], dt[j], rr)
-            we = d._hermite(w[j], wn[j], a_th[j], a_thn[j], dt[j], rr)
-            Pe = d._hermite(P[j], Pn[j], VP[j], VPn[j], dt[j], rr)
-            VPe = d._hermite(VP[j], VPn[j], a_P[j], a_Pn[j], dt[j], rr)
-            exit_info[alive[j]] = dict(t=float(te), th=qe, P=Pe, xc=float(xe), w=we, VP=VPe,
-                                       vc=float(ve), T=ev.T[j] + rr * (evn.T[j] - ev.T[j]),
-                                       D=float(D[j] + rr * (Dn[j] - D[j])),
-                                       impact=float(impact[j]), step_t=float(tn[j]))
-            # the arrow flies on from there; the centre keeps the momentum balance
-            xan[j] = xe + (tn[j] - te) * ve
+            H = lambda y0, y1, f0_, f1_: d._hermite(y0, y1, f0_, f1_, dt[j], rr)
+            ve = float(H(VZ[j, -1, 0], VZn[j, -1, 0], a_c, a_cn[j]))
+            exit_info[alive[j]] = dict(
+                t=float(te), th=H(th[j], thn[j], w[j], wn[j]), Z=H(Z[j], Zn[j], VZ[j], VZn[j]),
+                w=H(w[j], wn[j], a_th[j], a_thn[j]), VZ=H(VZ[j], VZn[j], a_Z[j], a_Zn[j]),
+                va=ve, T=ev.T[j] + rr * (evn.T[j] - ev.T[j]),
+                D=float(D[j] + rr * (Dn[j] - D[j])))
+            exit_info[alive[j]]["VZ"][-1, 0] = ve
+            xan[j] = exit_info[alive[j]]["Z"][-1, 0] + (tn[j] - te) * ve
             van[j] = ve
-            vcn[j] = vcn[j] + b.ma[j] * (vcn[j] - ve) / b.Mc0[j]
+            # the centre keeps the momentum it had with the arrow
+            VZn[j, -1, 0] += b.ma[j] * (VZn[j, -1, 0] - ve) / b.Mc0[j]
             n_sep[alive[j]] += 1
-        if part.any():
+        if changed:
             b.contact = b.contact & ~part
             sep = sep | part
         # re-contact: the centre catches the arrow up (plastic impact)
-        hit = ~b.contact & (xcn <= xan) & (vcn < van)
-        if hit.any() and recontact:
-            e0 = _energies(b, thn, Pn, xcn, wn, VPn, vcn, xan, van)
-            vm = (b.Mc0 * vcn + b.ma * van) / (b.Mc0 + b.ma)
-            vcn = np.where(hit, vm, vcn)
-            xcn = np.where(hit, xan, xcn)
-            b.contact = b.contact | hit
-        if part.any() or (hit.any() and recontact):
-            evn = _rhs(b, thn, Pn, xcn, wn, VPn, vcn, dt, fix_active=True)
-            wn, VPn, vcn = _project_velocities(b, evn, thn, Pn, xcn, wn, VPn, vcn)
-            evn = _rhs(b, thn, Pn, xcn, wn, VPn, vcn, dt, fix_active=True)
-            a_thn, a_Pn, a_cn = evn.a_th, evn.a_P, evn.a_c
-            xan = np.where(b.contact, xcn, xan)
-            van = np.where(b.contact, vcn, van)
-        if hit.any() and recontact:
-            e1 = _energies(b, thn, Pn, xcn, wn, VPn, vcn, xan, van)
+        hit = ~b.contact & (Zn[:, -1, 0] <= xan) & (VZn[:, -1, 0] < van) if recontact else None
+        if recontact and hit.any():
+            changed = True
+            e0 = _energies(b, thn, Zn, wn, VZn, van)
+            Mc0, ma = b.Mc0, b.ma
+            vm = (Mc0 * VZn[:, -1, 0] + ma * van) / (Mc0 + ma)
+            VZn[:, -1, 0] = np.where(hit, vm, VZn[:, -1, 0])
+            Zn[:, -1, 0] = np.where(hit, xan, Zn[:, -1, 0])
+            van = np.where(hit, vm, van)
+            e1 = _energies(b, thn, Zn, wn, VZn, van)
             loss = sum(e0[k] - e1[k] for k in e0)
             impact = impact + np.where(hit, loss, 0.0)
-            Dn = Dn + np.where(hit, loss, 0.0)     # whole-bow energies already
+            Dn = Dn + np.where(hit, loss, 0.0)
+            b.contact = b.contact | hit
             for j in np.nonzero(hit)[0]:
                 n_rec[alive[j]] += 1
-        bad = ~np.isfinite(thn.sum(axis=1) + Pn.sum(axis=(1, 2)) + vcn + evn.T.sum(axis=1))
-        wild = ((np.abs(thn - b.theta_full).max(axis=1) > 0.5 * math.pi)
-                | (np.abs(d._bend(thn, b.phi0) - b.d_full).max(axis=1) > 0.5 * math.pi))
+        if changed:
+            evn = _rhs(b, thn, Zn, wn, VZn, rho)
+            a_thn, a_Zn = evn.a_th, evn.a_Z
+        bad = ~np.isfinite(thn.sum(axis=1) + evn.T.sum(axis=1))
+        dth = np.abs(thn - b.theta_full)
+        wild = dth.max(axis=1) > 0.25 * math.pi
+        if wild.any():   # a snap-through: a bar has turned, or a joint folded, by a quarter turn
+            wild = ((dth.max(axis=1) > 0.5 * math.pi)
+                    | (np.abs(d._bend(thn, b.phi0) - b.d_full).max(axis=1) > 0.5 * math.pi))
         if recontact:
-            free = ~b.contact & (xcn - xan > FREE_GAP * b.brace)
+            free = ~b.contact & (Zn[:, -1, 0] - xan > FREE_GAP * b.brace)
         else:
             free = sep.copy()
         late = tn > t_max
         done = free | bad | wild | late
+        any_done = done.any()
         if record and not done.all():
-            keep = np.nonzero(~done)[0]
-            rec(keep, tn[keep], thn[keep], Pn[keep], xcn[keep], wn[keep], VPn[keep], vcn[keep],
-                xan[keep], van[keep], evn.T[keep], Dn[keep],
-                (np.where(b.contact, -b.ma * a_cn, 0.0) * 2)[keep])
+            row = (alive, tn, thn, Zn, wn, VZn, xan, van, evn.T, Dn,
+                   2.0 * b.ma * np.where(b.contact, np.maximum(-a_Zn[:, -1, 0], 0.0), 0.0))
+            if any_done:
+                keep = ~done
+                row = tuple(x[keep] for x in row)
+            hist.append(row)
         for j in np.nonzero(done)[0]:
             r = raws[alive[j]]
             r.separations = int(n_sep[alive[j]])
@@ -516,22 +459,22 @@ def integrate(probs: Sequence["d._Problem"], dts: np.ndarray, m: int, record: bo
             else:
                 r.exit = exit_info[alive[j]]
                 r.exit["free_t"] = float(tn[j])
-                r.exit["va"] = float(van[j])
-        state = (thn, Pn, xcn, wn, VPn, vcn, xan, van, a_thn, a_Pn, a_cn, evn, evn.power, Dn,
-                 dt, tn, t_max, impact, sep)
-        if done.any():
+        state = (thn, Zn, wn, VZn, xan, van, a_thn, a_Zn, evn.T, evn.power, Dn, dt, rho, tn,
+                 t_max, impact, sep)
+        if any_done:
             keep = ~done
             b.take(keep)
-            b.contact = b.contact  # already filtered by take (leading axis)
+            b._derived_flex()
             alive = alive[keep]
-            (th, P, xc, w, VP, vc, xa, va, a_th, a_P, a_c) = (x[keep] for x in state[:11])
-            ev = _take_eval(evn, keep)
-            p, D, dt, t, t_max, impact, sep = (x[keep] for x in state[12:])
+            (th, Z, w, VZ, xa, va, a_th, a_Z, T_, p_fr, D, dt, rho, t, t_max, impact,
+             sep) = (x[keep] for x in state)
+            ev = _Eval(a_th, a_Z, T_, p_fr, None)
             if len(alive) == 0:
                 break
         else:
-            (th, P, xc, w, VP, vc, xa, va, a_th, a_P, a_c, ev, p, D, dt, t, t_max, impact,
+            (th, Z, w, VZ, xa, va, a_th, a_Z, T_, p_fr, D, dt, rho, t, t_max, impact,
              sep) = state
+            ev = evn
     else:
         for i in alive:
             raws[i].error = ("steps", float(t[0]))
@@ -539,15 +482,10 @@ def integrate(probs: Sequence["d._Problem"], dts: np.ndarray, m: int, record: bo
         rows = np.concatenate([hh[0] for hh in hist])
         order = np.argsort(rows, kind="stable")
         rows = rows[order]
-        cols = [np.concatenate([hh[k] for hh in hist])[order] for k in range(1, 13)]
+        cols = [np.concatenate([hh[k] for hh in hist])[order] for k in range(1, 11)]
         bounds = np.searchsorted(rows, np.arange(B0 + 1))
         for i, r in enumerate(raws):
             sl = slice(bounds[i], bounds[i + 1])
             r.t = cols[0][sl]
             r.state = [col[sl] for col in cols[1:]]
     return raws
-
-
-def _take_eval(ev: _Eval, keep: np.ndarray) -> _Eval:
-    return _Eval(*(x[keep] for x in (ev.a_th, ev.a_P, ev.a_c, ev.T, ev.power, ev.ML, ev.MJ,
-                                     ev.A, ev.e, ev.Mc)))
