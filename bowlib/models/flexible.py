@@ -53,6 +53,7 @@ __all__ = ["DEFAULT_SEGMENTS", "FREE_GAP", "integrate"]
 DEFAULT_SEGMENTS = 8     # segments per half string
 FREE_GAP = 0.25          # the arrow is free once it is this fraction of the brace height ahead
 TENSION_FACTOR = 3.0     # highest string tension in the shot / the largest static one (dt)
+INEXT_EA_FACTOR = 1e5    # an inextensible string: EA = this times the brace tension
 INEXT_DAMP = 0.0         # (l̇·this/dt) against the drift of inextensible segments
 SLACK_TOL = 1e-6         # relative shortening below which an inextensible segment counts as slack
 
@@ -104,8 +105,19 @@ class _FBatch(d._Batch):
         self.h2S = np.stack(h2S)
         self.Mc0 = 0.5 * self.mu + col("m_centre")        # centre node without the arrow
         self.ma = 0.5 * self.m_arrow                      # half the arrow
-        self.ls0 = col("l0") / m                          # segment rest length
-        self.k_seg = np.where(self.inext, 1.0, self.EA_fin / self.ls0)   # segment stiffness
+        # an inextensible string is a stiff elastic one here (INEXT_EA_FACTOR times the brace
+        # tension), with the rest length that gives the static full-draw length exactly
+        T_brace = np.array([p.curve.brace_tension for p in probs])
+        T_full = np.array([p.curve.tension[-1] for p in probs])
+        EA_in = INEXT_EA_FACTOR * T_brace
+        self.stiffened = self.inext.copy()
+        self.EA_fin = np.where(self.inext, EA_in, self.EA_fin)
+        self.ls0 = col("l0") / m / np.where(self.inext, 1.0 + T_full / EA_in, 1.0)
+        self.potential_brace = self.potential_brace + np.where(
+            self.inext, 0.5 * T_brace ** 2 * col("l0") / EA_in, 0.0)
+        self.inext = np.zeros(len(probs), dtype=bool)
+        self.no_inext, self.all_inext = True, False
+        self.k_seg = self.EA_fin / self.ls0               # segment stiffness [N/m]
         self.contact = np.ones(len(probs), dtype=bool)
         self.active = np.ones((len(probs), m), dtype=bool)
         self.brace = np.array([p.bow.brace for p in probs])
@@ -181,6 +193,76 @@ class _Eval:
     T: np.ndarray          # segment tensions (B, m) [N]
     power: np.ndarray      # friction power of the half bow [W]
     ML: np.ndarray         # limb mass matrix (B, n, n)
+    K: np.ndarray = None   # cos θ, sin θ (B, 2, n)
+    e: np.ndarray = None   # unit vectors of the segments (B, m, 2)
+    Mc: np.ndarray = None  # mass of the centre node (with the arrow while in contact)
+
+
+def _mobility(b: _FBatch, e, W00, W01, W11, Mc):
+    """Diagonal and off-diagonal of the segments' mobility matrix A: the stretching
+    accelerations of the segments caused by unit tensions (l̈ = A·T + ...)."""
+    B, m = e.shape[:2]
+    e1x, e1y = e[:, 0, 0], e[:, 0, 1]
+    dg = np.empty((B, m))
+    dg[:, :] = -2.0 * b.inv_mu[:, None]
+    dg[:, 0] = -b.inv_mu - (e1x * e1x * W00 + 2.0 * e1x * e1y * W01 + e1y * e1y * W11)
+    ecx = e[:, -1, 0]
+    if m > 1:
+        dg[:, -1] = -b.inv_mu - ecx * ecx / Mc
+    else:
+        dg[:, 0] += b.inv_mu - ecx * ecx / Mc
+    off = (e[:, :-1] * e[:, 1:]).sum(axis=2) * b.inv_mu[:, None]
+    return dg, off
+
+
+def _tension_forces(b: _FBatch, T, e, Mc, MJx, MJy):
+    """Accelerations (or velocity changes) of the bar angles and the nodes from segment
+    tensions (or impulses) T."""
+    Ts = T[:, :, None] * e
+    F = -Ts
+    F[:, :-1] += Ts[:, 1:]
+    a_Z = F * b.inv_mu[:, None, None]
+    a_Z[:, -1, 0] = F[:, -1, 0] / Mc
+    a_Z[:, -1, 1] = 0.0
+    a_th = MJx * (T[:, 0] * e[:, 0, 0])[:, None] + MJy * (T[:, 0] * e[:, 0, 1])[:, None]
+    return a_th, a_Z
+
+
+def _damp(b: _FBatch, ev: "_Eval", w, VZ, dt, rho):
+    """The Kelvin–Voigt damping over one step, backward Euler, with the string: solve
+    ``(M_L + dt·Dm)·δw = −dt·Dm·w + J^T(tip impulse)`` together with the segments' impulses
+    (as stiff as their tensions are in a step).  Returns the new velocities and the kinetic
+    energy removed (whole bow)."""
+    n = b.n
+    B = w.shape[0]
+    Dm = b.Dm[:, :n, :n]
+    h1 = b.h
+    R = np.empty((B, n, 3))
+    R[:, :, 0] = -dt[:, None] * (Dm @ w[:, :, None])[:, :, 0]
+    R[:, :, 1] = h1[:, None] * ev.K[:, 0]
+    R[:, :, 2] = -h1[:, None] * ev.K[:, 1]
+    X = _solve_limb(ev.ML + dt[:, None, None] * Dm, R)
+    KX = ev.K @ X
+    W00, W01, W11 = h1 * KX[:, 0, 1], h1 * KX[:, 0, 2], -h1 * KX[:, 1, 2]
+    tx, ty = h1 * KX[:, 0, 0], -h1 * KX[:, 1, 0]          # the tip's velocity change
+    e = ev.e
+    dg, off = _mobility(b, e, W00, W01, W11, ev.Mc)
+    r = np.zeros((B, b.m))
+    r[:, 0] = e[:, 0, 0] * tx + e[:, 0, 1] * ty
+    on = b.active.astype(float)
+    dgc = np.where(b.active, dg - rho[:, None] * b.comp[:, None], 1.0)
+    L = _tri_solve(dgc, off * on[:, :-1] * on[:, 1:], r * on) * on
+    d_th, d_Z = _tension_forces(b, L, e, ev.Mc, X[:, :, 1], X[:, :, 2])
+    d_th += X[:, :, 0]
+    keep = (b.beta <= 0)
+    if keep.any():
+        d_th[keep] = 0.0
+        d_Z[keep] = 0.0
+    wn, VZn = w + d_th, VZ + d_Z
+    ke = lambda w_, V_: 0.5 * ((w_ * (ev.ML @ w_[:, :, None])[:, :, 0]).sum(axis=1)
+                              + b.mu * (V_[:, :-1] ** 2).sum(axis=(1, 2))
+                              + ev.Mc * V_[:, -1, 0] ** 2)
+    return wn, VZn, 2.0 * (ke(w, VZ) - ke(wn, VZn))
 
 
 def _rhs(b: _FBatch, th, Z, w, VZ, rho) -> _Eval:
@@ -232,15 +314,7 @@ def _rhs(b: _FBatch, th, Z, w, VZ, rho) -> _Eval:
     kappa = ((sd * sd).sum(axis=2) - ldot * ldot) / l
     e1x, e1y = e[:, 0, 0], e[:, 0, 1]
     Mc = b.Mc0 + np.where(b.contact, b.ma, 0.0)
-    dg = np.empty((B, m))
-    dg[:, :] = -2.0 * b.inv_mu[:, None]
-    dg[:, 0] = -b.inv_mu - (e1x * e1x * W00 + 2.0 * e1x * e1y * W01 + e1y * e1y * W11)
-    ecx = e[:, -1, 0]
-    if m > 1:
-        dg[:, -1] = -b.inv_mu - ecx * ecx / Mc
-    else:
-        dg[:, 0] += b.inv_mu - ecx * ecx / Mc
-    off = (e[:, :-1] * e[:, 1:]).sum(axis=2) * b.inv_mu[:, None]
+    dg, off = _mobility(b, e, W00, W01, W11, Mc)
     bvec = kappa
     bvec[:, 0] -= e1x * afx + e1y * afy
     g = l - b.ls0[:, None]
@@ -270,14 +344,9 @@ def _rhs(b: _FBatch, th, Z, w, VZ, rho) -> _Eval:
         active = new
     b.active = active
     T = np.where(active, T, 0.0)
-    Ts = T[:, :, None] * e
-    F = -Ts
-    F[:, :-1] += Ts[:, 1:]
-    a_Z = F * b.inv_mu[:, None, None]
-    a_Z[:, -1, 0] = F[:, -1, 0] / Mc
-    a_Z[:, -1, 1] = 0.0
-    a_th = a0 + MJx * (T[:, 0] * e1x)[:, None] + MJy * (T[:, 0] * e1y)[:, None]
-    return _Eval(a_th, a_Z, T, power, ML)
+    a_th, a_Z = _tension_forces(b, T, e, Mc, MJx, MJy)
+    a_th += a0
+    return _Eval(a_th, a_Z, T, power, ML, K, e, Mc)
 
 
 def _energies(b: _FBatch, th, Z, w, VZ, va) -> dict:
@@ -365,19 +434,16 @@ def integrate(probs: Sequence["d._Problem"], dts: np.ndarray, m: int, record: bo
         thn = th + c * w + (0.5 * c * c) * a_th
         Zn = Z + c3 * VZ + (0.5 * c3 * c3) * a_Z
         evn = _rhs(b, thn, Zn, w + c * a_th, VZ + c3 * a_Z, rho)
-        wn = w + (0.5 * c) * (a_th + evn.a_th)
-        VZn = VZ + (0.5 * c3) * (a_Z + evn.a_Z)
+        wn = w + (0.5 * c) * (ev.a_th + evn.a_th)       # undamped accelerations (the damping:
+        VZn = VZ + (0.5 * c3) * (ev.a_Z + evn.a_Z)      # its own implicit substep, below)
         Dn = D + dt * (p_fr + evn.power)
         a_thn, a_Zn = evn.a_th, evn.a_Z
         if b.damped:
-            # (M_L + dt·Dm) w_new = M_L w: backward Euler on the limb's Kelvin–Voigt damping
-            Dm = b.Dm[:, :n, :n]
-            rhs = (evn.ML @ wn[:, :, None])
-            wd = _solve_limb(evn.ML + dt[:, None, None] * Dm, rhs)[:, :, 0]
-            wd = np.where((b.beta > 0)[:, None], wd, wn)
-            Dn = Dn + 2.0 * dt * (wd * (Dm @ wd[:, :, None])[:, :, 0]).sum(axis=1)
+            wd, VZd, lost = _damp(b, evn, wn, VZn, dt, rho)
+            Dn = Dn + lost
             a_thn = a_thn + (wd - wn) / c
-            wn = wd
+            a_Zn = a_Zn + (VZd - VZn) / c3
+            wn, VZn = wd, VZd
         b.turn_friction(thn)
         tn = t + dt
         xcn, vcn, a_cn = Zn[:, -1, 0], VZn[:, -1, 0], a_Zn[:, -1, 0]
@@ -415,7 +481,7 @@ def integrate(probs: Sequence["d._Problem"], dts: np.ndarray, m: int, record: bo
             Mc0, ma = b.Mc0, b.ma
             vm = (Mc0 * VZn[:, -1, 0] + ma * van) / (Mc0 + ma)
             VZn[:, -1, 0] = np.where(hit, vm, VZn[:, -1, 0])
-            Zn[:, -1, 0] = np.where(hit, xan, Zn[:, -1, 0])
+            xan = np.where(hit, Zn[:, -1, 0], xan)
             van = np.where(hit, vm, van)
             e1 = _energies(b, thn, Zn, wn, VZn, van)
             loss = sum(e0[k] - e1[k] for k in e0)
@@ -460,20 +526,20 @@ def integrate(probs: Sequence["d._Problem"], dts: np.ndarray, m: int, record: bo
                 r.exit = exit_info[alive[j]]
                 r.exit["free_t"] = float(tn[j])
         state = (thn, Zn, wn, VZn, xan, van, a_thn, a_Zn, evn.T, evn.power, Dn, dt, rho, tn,
-                 t_max, impact, sep)
+                 t_max, impact, sep, evn.a_th, evn.a_Z)
         if any_done:
             keep = ~done
             b.take(keep)
             b._derived_flex()
             alive = alive[keep]
             (th, Z, w, VZ, xa, va, a_th, a_Z, T_, p_fr, D, dt, rho, t, t_max, impact,
-             sep) = (x[keep] for x in state)
-            ev = _Eval(a_th, a_Z, T_, p_fr, None)
+             sep, ua_th, ua_Z) = (x[keep] for x in state)
+            ev = _Eval(ua_th, ua_Z, T_, p_fr, None)
             if len(alive) == 0:
                 break
         else:
             (th, Z, w, VZ, xa, va, a_th, a_Z, T_, p_fr, D, dt, rho, t, t_max, impact,
-             sep) = state
+             sep, _, _) = state
             ev = evn
     else:
         for i in alive:
