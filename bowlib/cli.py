@@ -112,21 +112,39 @@ def cmd_shoot(args: argparse.Namespace) -> None:
         raise UsageError(str(exc))
     if args.arrow_gr is not None and args.gpp is not None:
         raise UsageError("--arrow-gr and --gpp: give one or the other")
+    opts = {}
+    if args.string is not None:
+        if args.model != "detailed":
+            raise UsageError(f"--string: only the detailed model has a string model (got "
+                             f"--model {args.model})")
+        if args.string not in ("flexible", "straight"):
+            raise UsageError(f"--string: flexible or straight, got {args.string!r}")
+        opts["string_model"] = args.string
     if args.gpp is not None:
         gpp = _parse_masses(args.gpp, "--gpp")
         # grains per pound of the model's own draw weight (as the paper's 10 gr/lb case)
-        weight_lbf = model.shoot(bow).draw_weight / u.LBF
+        weight_lbf = model.shoot(bow, **opts).draw_weight / u.LBF
         masses = [g * weight_lbf * u.GR for g in gpp]
     elif args.arrow_gr is not None:
         masses = [m * u.GR for m in _parse_masses(args.arrow_gr, "--arrow-gr")]
     else:
         masses = [bow.arrow.mass]
-    shots = [model.shoot(bow, arrow_mass=m) for m in masses]
+    shots = [model.shoot(bow, arrow_mass=m, **opts) for m in masses]
+    label = args.model
+    string_model = None
+    if args.model == "detailed":
+        from .models.detailed import _string_model
+        string_model = _string_model(bow, args.string)
+        label = f"detailed model ({string_model} string)"
+    else:
+        label = f"{args.model} model"
     if len(shots) == 1:
         s = shots[0]
         data = s.summary()
+        if string_model:
+            data["string_model"] = string_model
         lines = [
-            f"{bow.name}, {args.model} model, arrow {s.arrow_mass / u.GR:.1f} gr",
+            f"{bow.name}, {label}, arrow {s.arrow_mass / u.GR:.1f} gr",
             f"  draw weight     {s.draw_weight / u.LBF:8.2f} lbf",
             f"  stored energy   {s.stored_energy / u.FTLB:8.2f} ft-lb",
             f"  arrow speed     {s.arrow_speed / u.FPS:8.2f} ft/s",
@@ -145,7 +163,9 @@ def cmd_shoot(args: argparse.Namespace) -> None:
             "virtual_mass_fit": {"eta_A_ftlb": fit.eta_A / u.FTLB,
                                  "virtual_mass_gr": fit.virtual_mass / u.GR,
                                  "rms_fps": fit.rms / u.FPS}}
-    lines = [f"{bow.name}, {args.model} model",
+    if string_model:
+        data["string_model"] = string_model
+    lines = [f"{bow.name}, {label}",
              "  arrow_gr  speed_fps  efficiency"]
     lines += [f"  {s.arrow_mass / u.GR:8.1f}  {s.arrow_speed / u.FPS:9.2f}  {s.efficiency:10.4f}"
               for s in shots]
@@ -220,6 +240,10 @@ def build_parser() -> argparse.ArgumentParser:
                     help="arrow mass [gr]; a comma-separated list sweeps arrows")
     sh.add_argument("--gpp", default=None,
                     help="arrow mass in grains per pound of the model's draw weight (e.g. 10)")
+    sh.add_argument("--string", default=None, metavar="flexible|straight",
+                    help="detailed model: the string flexes (a chain of point masses, the "
+                    "arrow in unilateral contact) or stays straight (Kooi's model); default: "
+                    "the bow file's [string] model, else the library's default")
     sh.add_argument("--json", action="store_true", help="print JSON")
     sh.set_defaults(func=cmd_shoot)
 
