@@ -53,7 +53,7 @@ __all__ = ["DEFAULT_SEGMENTS", "FREE_GAP", "integrate"]
 DEFAULT_SEGMENTS = 8     # segments per half string
 FREE_GAP = 0.25          # the arrow is free once it is this fraction of the brace height ahead
 TENSION_FACTOR = 3.0     # highest string tension in the shot / the largest static one (dt)
-INEXT_EA_FACTOR = 1e5    # an inextensible string: EA = this times the brace tension
+INEXT_EA_FACTOR = 1e7    # an inextensible string: EA = this times the brace tension
 INEXT_DAMP = 0.0         # (l̇·this/dt) against the drift of inextensible segments
 SLACK_TOL = 1e-6         # relative shortening below which an inextensible segment counts as slack
 
