@@ -6,6 +6,7 @@ chapters:
   - file: book/hickman
   - file: book/marlow
   - file: book/detailed_model
+  - file: book/flexible_string
   - file: book/six_joint_chain
   - file: book/simple_model
   - file: book/kooi_vs_simple

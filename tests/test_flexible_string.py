@@ -334,3 +334,33 @@ def test_cli_string_flag():
         assert main(["shoot", "kl", "--string", "bent"]) == 2
         assert main(["shoot", "kl", "--model", "simple", "--string", "flexible"]) == 2
     assert "--string" in err.getvalue()
+
+
+# --- the chapter's numbers (book/flexible_string.ipynb) ---------------------------------------
+
+def test_chapter_kooi_row_and_hickman():
+    """What reconciles Kooi's .765 with each string model, and Hickman's string-weight ratios
+    (the chapter's numbers)."""
+    from bowlib.models import flexible_study as fs
+    kr = fs.kooi_row(KL)
+    assert kr["straight"]["string_mass_gr"] == pytest.approx(183.1, abs=0.3)
+    assert kr["straight"]["EA_lbf"] == pytest.approx(10169, rel=2e-3)
+    assert kr["flexible"]["string_mass_gr"] == pytest.approx(150.5, abs=0.5)
+    assert kr["flexible"]["EA_lbf"] == pytest.approx(7962, rel=3e-3)
+    hk = fs.hickman_1937(KL)
+    assert hk["yew"]["flexible"][2] == pytest.approx(0.945, abs=1.5e-3)
+    assert hk["maple"]["flexible"][2] == pytest.approx(0.962, abs=1.5e-3)
+    assert hk["yew"]["straight"][2] == pytest.approx(0.965, abs=1.5e-3)
+    assert hk["maple"]["straight"][2] == pytest.approx(0.968, abs=1.5e-3)
+
+
+def test_chapter_recontact_and_string_energy():
+    from bowlib.models import flexible_study as fs
+    rc = {r["arrow_gr"]: r for r in fs.recontact_sweep(KL, arrows_gr=(100, 125, 385))}
+    assert rc[100]["speed_fps"] == pytest.approx(250.5, abs=0.2)
+    assert rc[100]["first_loss_fps"] == pytest.approx(148.9, abs=0.2)
+    assert rc[125]["recontacts"] == 0 and rc[385]["recontacts"] == 0
+    e = fs.string_energy(KL.replace(string=dict(mass=311 * u.GR, EA=1e6)), 205.0)
+    assert e["straight"]["moving_share"] == pytest.approx(0.37, abs=0.01)
+    assert e["flexible"]["moving_share"] == pytest.approx(0.25, abs=0.01)
+    assert e["flexible"]["speed_fps"] - e["straight"]["speed_fps"] > 9.0

@@ -74,15 +74,15 @@ def convergence(bow: Bow | None = None, bars=(8, 16, 32, 64), segments=(2, 4, 8,
                            time_step=vt, time_order=t_order, energy_error=ee)
 
 
-def virtualbow_table(n: int = 32) -> list[dict]:
+def virtualbow_table(n: int = 32, segments: int | None = None) -> list[dict]:
     """The KL figures of issue 9: VirtualBow 0.9.1 beside the flexible and straight strings
-    (``n`` bars, EA 1e6 N as VirtualBow's)."""
+    (``n`` bars, ``segments`` per half string, EA 1e6 N as VirtualBow's)."""
     kl = preset("kl")
     cases = [(s, 385.0, v) for s, v in VB_KL_385.items()] + \
         [(s, a, v) for (s, a), v in VB_KL_TABLE.items()]
     bows = [kl.replace(string=dict(mass=s * u.GR, EA=1e6)) for s, _, _ in cases]
     masses = [a * u.GR for _, a, _ in cases]
-    flex = _speeds(bows, masses, FLEX, n=n)
+    flex = _speeds(bows, masses, FLEX, n=n, segments=segments)
     straight = _speeds(bows, masses, "straight", n=n)
     return [{"string_gr": s, "arrow_gr": a, "virtualbow_fps": v, "flexible_fps": f,
              "straight_fps": st, "flexible_error": f / v - 1.0, "straight_error": st / v - 1.0}
