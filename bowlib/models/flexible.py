@@ -54,8 +54,6 @@ DEFAULT_SEGMENTS = 8     # segments per half string
 FREE_GAP = 0.25          # the arrow is free once it is this fraction of the brace height ahead
 TENSION_FACTOR = 3.0     # highest string tension in the shot / the largest static one (dt)
 INEXT_EA_FACTOR = 1e7    # an inextensible string: EA = this times the brace tension
-INEXT_DAMP = 0.0         # (l̇·this/dt) against the drift of inextensible segments
-SLACK_TOL = 1e-6         # relative shortening below which an inextensible segment counts as slack
 
 
 def string_omega(p: "d._Problem", m: int) -> float:
@@ -319,31 +317,28 @@ def _rhs(b: _FBatch, th, Z, w, VZ, rho) -> _Eval:
     bvec[:, 0] -= e1x * afx + e1y * afy
     g = l - b.ls0[:, None]
     r = -bvec - rho[:, None] * g
-    if b.any_inext:
-        r -= np.where(b.inext, INEXT_DAMP, 0.0)[:, None] * ldot * np.sqrt(rho / 2.0)[:, None]
-    dgc = dg - (rho[:, None] * b.comp[:, None])
-    taut_in = g > -SLACK_TOL * b.ls0[:, None]
-    active = np.where(b.inext[:, None], b.active & taut_in, b.active)
-    for it in range(6):
+    dgc = dg - rho[:, None] * b.comp[:, None]
+    active = b.active
+    for _ in range(6):
         if active.all():
             T = _tri_solve(dgc, off, r)
+            if T.min() >= 0.0:
+                break                       # every segment taut (the usual case)
         else:
             on = active.astype(float)
-            o2 = on[:, :-1] * on[:, 1:]
-            T = _tri_solve(np.where(active, dgc, 1.0), off * o2, r * on)
-        # slack segments: tension would be negative; taut again: the free stretch is positive
+            T = _tri_solve(np.where(active, dgc, 1.0), off * on[:, :-1] * on[:, 1:], r * on)
+        # a taut segment whose tension would be negative goes slack; a slack one is taut again
+        # when its stretch, a step ahead, would be positive
         lddot = dg * T + bvec
         lddot[:, 1:] += off * T[:, :-1]
         lddot[:, :-1] += off * T[:, 1:]
-        trial = np.where(b.inext[:, None], taut_in & (lddot + INEXT_DAMP * ldot * np.sqrt(rho / 2.0)[:, None]
-                                                        + rho[:, None] * g > 0),
-                         g + lddot / rho[:, None] > 0)
-        new = np.where(active, T >= 0, trial)
+        new = np.where(active, T >= 0, g + lddot / rho[:, None] > 0)
         if (new == active).all():
             break
         active = new
     b.active = active
-    T = np.where(active, T, 0.0)
+    if not active.all():
+        T = np.where(active, T, 0.0)
     a_th, a_Z = _tension_forces(b, T, e, Mc, MJx, MJy)
     a_th += a0
     return _Eval(a_th, a_Z, T, power, ML, K, e, Mc)
@@ -474,8 +469,10 @@ def integrate(probs: Sequence["d._Problem"], dts: np.ndarray, m: int, record: bo
             b.contact = b.contact & ~part
             sep = sep | part
         # re-contact: the centre catches the arrow up (plastic impact)
-        hit = ~b.contact & (Zn[:, -1, 0] <= xan) & (VZn[:, -1, 0] < van) if recontact else None
-        if recontact and hit.any():
+        hit = None
+        if recontact and not b.contact.all():
+            hit = ~b.contact & (Zn[:, -1, 0] <= xan) & (VZn[:, -1, 0] < van)
+        if hit is not None and hit.any():
             changed = True
             e0 = _energies(b, thn, Zn, wn, VZn, van)
             Mc0, ma = b.Mc0, b.ma
@@ -499,7 +496,9 @@ def integrate(probs: Sequence["d._Problem"], dts: np.ndarray, m: int, record: bo
         if wild.any():   # a snap-through: a bar has turned, or a joint folded, by a quarter turn
             wild = ((dth.max(axis=1) > 0.5 * math.pi)
                     | (np.abs(d._bend(thn, b.phi0) - b.d_full).max(axis=1) > 0.5 * math.pi))
-        if recontact:
+        if b.contact.all():
+            free = b.contact & False
+        elif recontact:
             free = ~b.contact & (Zn[:, -1, 0] - xan > FREE_GAP * b.brace)
         else:
             free = sep.copy()
