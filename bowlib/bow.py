@@ -26,6 +26,7 @@ File form (every key documented in :data:`FILE_KEYS`)::
     density_lb_ft3 = 43.0
     [string]
     mass_gr = 105.0       # whole string
+    model = "flexible"    # optional: "flexible" or "straight" (the detailed model's string)
     [arrow]
     mass_gr = 385.0
 """
@@ -122,8 +123,9 @@ FILE_KEYS: tuple[KeySpec, ...] = (
             "handle; higher modes are damped in proportion to their frequency; no effect on "
             "the static curves; default 0"),
     KeySpec("string", "mass", "mass", True,
-            "mass of the whole string, spread evenly along it (in the shot each half stays "
-            "straight, so a third of it moves with the arrow at exit)"),
+            "mass of the whole string, spread evenly along it (with [string] model = "
+            "\"straight\" each half stays straight in the shot, so a third of it moves with "
+            "the arrow at exit; \"flexible\" lets it sag and whip)"),
     KeySpec("string", "EA", "force", False,
             "axial stiffness of the whole string (force per unit strain: tension = EA * "
             "stretch / rest length; it never pushes); omitted = inextensible"),

@@ -8,7 +8,11 @@ What is modelled (one half of the bow; the other half is its mirror image)
   ``theta_j``, so the chain is exact in large rotations and the bars cannot stretch.  Because the
   chain is the one the statics use, the model's static draw curve *is*
   :func:`bowlib.statics.draw_curve` at the same ``n`` (tested to 1e-9); both converge as O(n⁻²).
-* **String.**  Inextensible (a constraint, with the tension as its Lagrange multiplier) or elastic
+* **String** (``string_model="straight"``, Kooi's classic model; ``"flexible"`` is a chain of
+  point masses that flexes, with the arrow its own body in unilateral contact:
+  :mod:`bowlib.models.flexible`; the default is :data:`DEFAULT_STRING_MODEL` unless the bow
+  file's ``[string] model`` or the call names one).
+  Inextensible (a constraint, with the tension as its Lagrange multiplier) or elastic
   (``[string] EA_lbf``: tension ``EA·(l/l0 − 1)``, never negative).  Its mass is distributed
   uniformly along the half string, which stays straight from the tip to the centre; its kinetic
   energy is that of a uniform straight line whose velocity varies linearly from the tip to the
@@ -68,7 +72,10 @@ independent Cartesian mass–spring solver (:func:`bowlib.models.detailed_study.
 0.04 % with a massless string, the same speed change by Kelvin–Voigt damping to 0.02 points; a
 freely flexing string of point masses scatters by a few per cent about the straight string
 assumed here, as its transverse waves meet the arrow's exit at different phases:
-:func:`bowlib.models.detailed_study.string_mass_flexible`).
+:func:`bowlib.models.detailed_study.string_mass_flexible`).  The flexible string
+(:mod:`bowlib.models.flexible`) follows those waves: it agrees with VirtualBow 0.9.1 and the
+mass-spring solver to a few tenths of a per cent where the straight string is off by several
+per cent (the chapter "The flexible string").
 """
 
 from __future__ import annotations
@@ -87,6 +94,7 @@ from ..statics import DrawCurve, draw_curve
 from scipy.linalg.lapack import dgesv as _dgesv
 
 __all__ = ["DEFAULT_N", "DEFAULT_CFL", "DEFAULT_METHOD", "METHODS", "DynamicsError", "Motion",
+           "STRING_MODELS", "DEFAULT_STRING_MODEL",
            "simulate", "shoot", "shoot_many", "first_mode", "hysteresis_factor",
            "match_efficiency", "plot_model", "plot_shapes", "plot_energy"]
 
