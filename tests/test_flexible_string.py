@@ -175,7 +175,7 @@ def test_mass_spring_solver(bow):
     masses, elastic bars, explicit integration, the arrow leaves at the first loss of contact;
     an inextensible string is its EA = 2e4 x brace tension, 5.4e6 N on the KL, given explicitly
     for the light arrow, whose exit follows the string's snap at brace) agrees to 0.15 %
-    (measured ≤ 0.12 %)."""
+    (measured ≤ 0.08 %, where the straight string is off by up to 1.8 %)."""
     f = d.shoot(bow, recontact=False, **FLEX).arrow_speed
     ms = mass_spring_many([bow], string_segments=8)[0].arrow_speed
     assert f == pytest.approx(ms, rel=1.5e-3)
@@ -364,3 +364,14 @@ def test_chapter_recontact_and_string_energy():
     assert e["straight"]["moving_share"] == pytest.approx(0.37, abs=0.01)
     assert e["flexible"]["moving_share"] == pytest.approx(0.25, abs=0.01)
     assert e["flexible"]["speed_fps"] - e["straight"]["speed_fps"] > 9.0
+
+
+def test_slack_string_after_exit():
+    """With heavy friction the limbs stop before brace, the string goes slack and its centre
+    coasts along behind the arrow; the shot ends with the arrow's exit (not an error)."""
+    b = KL.replace(material=dict(hysteresis=0.9))
+    m = d.simulate(b, 355 * u.GR, **FLEX)
+    s = d.shoot(b, 355 * u.GR, string_model="straight")
+    assert m.shot.arrow_speed == pytest.approx(s.arrow_speed, rel=0.02)
+    assert m.shot.exit_state["free_time"] > m.shot.exit_time
+    assert abs(m.energy_error) < 2e-4

@@ -25,7 +25,8 @@ split between its ends), so its shape is free: it sags, whips and carries transv
   (momentum is conserved; the kinetic energy lost is counted as dissipated) and move together
   again.  The exit is the last separation; the integration goes on until the arrow is
   ``FREE_GAP`` (a quarter of the brace height) ahead of the string centre, where the string can
-  no longer reach it.  ``recontact=False`` takes the first separation as the exit instead (as
+  no longer reach it, or has been apart from it for ``FREE_TIME`` (half) the time it took to
+  leave (a slack string coasting along behind it), or the bow, left to itself, goes wild.  ``recontact=False`` takes the first separation as the exit instead (as
   other flexible-string simulators do).
 
 Time stepping, hysteresis and Kelvin–Voigt damping are the detailed model's: velocity Verlet at
@@ -52,6 +53,8 @@ __all__ = ["DEFAULT_SEGMENTS", "FREE_GAP", "integrate"]
 
 DEFAULT_SEGMENTS = 8     # segments per half string
 FREE_GAP = 0.25          # the arrow is free once it is this fraction of the brace height ahead
+FREE_TIME = 0.5          # ... or once it has been apart for this fraction of the time to its
+                         # separation (a slack string coasting along with it)
 TENSION_FACTOR = 3.0     # highest string tension in the shot / the largest static one (dt)
 INEXT_EA_FACTOR = 1e7    # an inextensible string: EA = this times the brace tension
 
@@ -415,6 +418,7 @@ def integrate(probs: Sequence["d._Problem"], dts: np.ndarray, m: int, record: bo
     ev = _rhs(b, th, Z, w, VZ, rho)
     a_th, a_Z, p_fr = ev.a_th, ev.a_Z, ev.power
     sep = np.zeros(B0, dtype=bool)
+    t_sep = np.full(B0, np.inf)             # time of the last separation
     exit_info: list = [None] * B0
     impact = np.zeros(B0)
     n_sep = np.zeros(B0, dtype=int)
@@ -465,6 +469,7 @@ def integrate(probs: Sequence["d._Problem"], dts: np.ndarray, m: int, record: bo
             # the centre keeps the momentum it had with the arrow
             VZn[j, -1, 0] += b.ma[j] * (VZn[j, -1, 0] - ve) / b.Mc0[j]
             n_sep[alive[j]] += 1
+            t_sep[j] = te
         if changed:
             b.contact = b.contact & ~part
             sep = sep | part
@@ -496,13 +501,16 @@ def integrate(probs: Sequence["d._Problem"], dts: np.ndarray, m: int, record: bo
         if wild.any():   # a snap-through: a bar has turned, or a joint folded, by a quarter turn
             wild = ((dth.max(axis=1) > 0.5 * math.pi)
                     | (np.abs(d._bend(thn, b.phi0) - b.d_full).max(axis=1) > 0.5 * math.pi))
+        late = tn > t_max
         if b.contact.all():
             free = b.contact & False
         elif recontact:
-            free = ~b.contact & (Zn[:, -1, 0] - xan > FREE_GAP * b.brace)
+            # free: far enough ahead, or apart for long (a slack string coasting along), or the
+            # bow goes wild after the arrow has left
+            free = ~b.contact & ((Zn[:, -1, 0] - xan > FREE_GAP * b.brace)
+                                 | (tn - t_sep > FREE_TIME * t_sep) | bad | wild | late)
         else:
             free = sep.copy()
-        late = tn > t_max
         done = free | bad | wild | late
         any_done = done.any()
         if record and not done.all():
@@ -517,28 +525,28 @@ def integrate(probs: Sequence["d._Problem"], dts: np.ndarray, m: int, record: bo
             r.separations = int(n_sep[alive[j]])
             r.recontacts = int(n_rec[alive[j]])
             r.impact_loss = float(impact[j])
-            if bad[j] or wild[j]:
-                r.error = ("nan" if bad[j] else "snap", float(tn[j]))
-            elif not free[j]:
-                r.error = ("late", float(tn[j]))
-            else:
+            if free[j]:
                 r.exit = exit_info[alive[j]]
                 r.exit["free_t"] = float(tn[j])
+            elif bad[j] or wild[j]:
+                r.error = ("nan" if bad[j] else "snap", float(tn[j]))
+            else:
+                r.error = ("late", float(tn[j]))
         state = (thn, Zn, wn, VZn, xan, van, a_thn, a_Zn, evn.T, evn.power, Dn, dt, rho, tn,
-                 t_max, impact, sep, evn.a_th, evn.a_Z)
+                 t_max, impact, sep, t_sep, evn.a_th, evn.a_Z)
         if any_done:
             keep = ~done
             b.take(keep)
             b._derived_flex()
             alive = alive[keep]
             (th, Z, w, VZ, xa, va, a_th, a_Z, T_, p_fr, D, dt, rho, t, t_max, impact,
-             sep, ua_th, ua_Z) = (x[keep] for x in state)
+             sep, t_sep, ua_th, ua_Z) = (x[keep] for x in state)
             ev = _Eval(ua_th, ua_Z, T_, p_fr, None)
             if len(alive) == 0:
                 break
         else:
             (th, Z, w, VZ, xa, va, a_th, a_Z, T_, p_fr, D, dt, rho, t, t_max, impact,
-             sep, _, _) = state
+             sep, t_sep, _, _) = state
             ev = evn
     else:
         for i in alive:
