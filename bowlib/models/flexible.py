@@ -427,14 +427,18 @@ def integrate(probs: Sequence["d._Problem"], dts: np.ndarray, m: int, record: bo
     if record:
         hist.append((alive, t, th, Z, w, VZ, xa, va, ev.T, D,
                      2.0 * b.ma * np.maximum(-a_Z[:, -1, 0], 0.0)))
-    for _ in range(max_steps):
-        c = dt[:, None]
-        c3 = dt[:, None, None]
-        thn = th + c * w + (0.5 * c * c) * a_th
-        Zn = Z + c3 * VZ + (0.5 * c3 * c3) * a_Z
+    def factors(dt):
+        c, c3 = dt[:, None], dt[:, None, None]
+        return c, c3, 0.5 * c, 0.5 * c3, 0.5 * c * c, 0.5 * c3 * c3
+
+    c, c3, hc, hc3, hcc, hcc3 = factors(dt)
+    no_wild = np.zeros(B0, dtype=bool)
+    for step in range(max_steps):
+        thn = th + c * w + hcc * a_th
+        Zn = Z + c3 * VZ + hcc3 * a_Z
         evn = _rhs(b, thn, Zn, w + c * a_th, VZ + c3 * a_Z, rho)
-        wn = w + (0.5 * c) * (ev.a_th + evn.a_th)       # undamped accelerations (the damping:
-        VZn = VZ + (0.5 * c3) * (ev.a_Z + evn.a_Z)      # its own implicit substep, below)
+        wn = w + hc * (ev.a_th + evn.a_th)       # undamped accelerations (the damping: its
+        VZn = VZ + hc3 * (ev.a_Z + evn.a_Z)      # own implicit substep, below)
         Dn = D + dt * (p_fr + evn.power)
         a_thn, a_Zn = evn.a_th, evn.a_Z
         if b.damped:
@@ -446,8 +450,12 @@ def integrate(probs: Sequence["d._Problem"], dts: np.ndarray, m: int, record: bo
         b.turn_friction(thn)
         tn = t + dt
         xcn, vcn, a_cn = Zn[:, -1, 0], VZn[:, -1, 0], a_Zn[:, -1, 0]
-        xan = np.where(b.contact, xcn, xa + dt * va)
-        van = np.where(b.contact, vcn, va)
+        all_in = b.contact.all()
+        if all_in:
+            xan, van = xcn.copy(), vcn.copy()
+        else:
+            xan = np.where(b.contact, xcn, xa + dt * va)
+            van = np.where(b.contact, vcn, va)
         # separation: the contact force −m·ẍ would turn to a pull
         part = b.contact & (a_cn >= 0.0)
         changed = part.any()
@@ -495,12 +503,14 @@ def integrate(probs: Sequence["d._Problem"], dts: np.ndarray, m: int, record: bo
         if changed:
             evn = _rhs(b, thn, Zn, wn, VZn, rho)
             a_thn, a_Zn = evn.a_th, evn.a_Z
-        bad = ~np.isfinite(thn.sum(axis=1) + evn.T.sum(axis=1))
-        dth = np.abs(thn - b.theta_full)
-        wild = dth.max(axis=1) > 0.25 * math.pi
-        if wild.any():   # a snap-through: a bar has turned, or a joint folded, by a quarter turn
-            wild = ((dth.max(axis=1) > 0.5 * math.pi)
-                    | (np.abs(d._bend(thn, b.phi0) - b.d_full).max(axis=1) > 0.5 * math.pi))
+        bad = ~np.isfinite(evn.T.sum(axis=1))        # a NaN anywhere reaches the tensions
+        wild = no_wild[:len(bad)]
+        if step % 4 == 3:
+            dth = np.abs(thn - b.theta_full)
+            wild = dth.max(axis=1) > 0.25 * math.pi
+            if wild.any():   # a snap-through: a bar has turned, or a joint folded, a quarter turn
+                wild = ((dth.max(axis=1) > 0.5 * math.pi)
+                        | (np.abs(d._bend(thn, b.phi0) - b.d_full).max(axis=1) > 0.5 * math.pi))
         late = tn > t_max
         if b.contact.all():
             free = b.contact & False
@@ -542,6 +552,7 @@ def integrate(probs: Sequence["d._Problem"], dts: np.ndarray, m: int, record: bo
             (th, Z, w, VZ, xa, va, a_th, a_Z, T_, p_fr, D, dt, rho, t, t_max, impact,
              sep, t_sep, ua_th, ua_Z) = (x[keep] for x in state)
             ev = _Eval(ua_th, ua_Z, T_, p_fr, None)
+            c, c3, hc, hc3, hcc, hcc3 = factors(dt)
             if len(alive) == 0:
                 break
         else:
