@@ -6,8 +6,9 @@ machine and its load).
 
 * ``statics`` — one converged KL force-draw curve (goal 30 ms);
 * ``lumped`` — one simple-model shot (5 ms), the simple model's matching (1 s), Hickman, Marlow;
-* ``detailed`` — one default KL shot of the detailed model and its error against a converged
-  reference; a 1 000-shot sweep (50 designs × 20 arrows) on all cores;
+* ``detailed`` — for each string model (straight, flexible): one default KL shot of the detailed
+  model (goal 60 ms) and its error against its own converged speed (goal 0.3 %); a 1 000-shot
+  sweep (50 designs × 20 arrows) on all cores (goal 5 s);
 * ``diagnosis`` — one diagnosis of a blind-trial recording (five arrows × three shots, let-down);
 * ``dask`` — the same 1 000-shot sweep on a dask.distributed LocalCluster (two single-threaded
   worker processes, :func:`bowlib.cluster.local_cluster`) against the default process pool, in
@@ -108,23 +109,30 @@ def bench_marlow_shot(bow=None, EA: float = 4.4482216152605e4, repeat: int = 7,
 
 # --- the detailed model ----------------------------------------------------------------------------
 
-def reference_speed(bow=None, n: int = 32) -> float:
-    """Converged arrow speed [m/s]: Richardson extrapolation (error O(n⁻²)) of RK4 shots with
-    ``n`` and ``2n`` bars."""
+def reference_speed(bow=None, string_model: str = "straight") -> float:
+    """Converged arrow speed [m/s] of ``bow`` (default KL): Richardson extrapolation (error
+    O(n⁻²)) of shots with 32 and 64 bars — RK4 for the straight string; for the flexible string
+    16 segments per half and half the default time step (their segment and time-step errors are
+    below 1e-4)."""
     bow = preset("kl") if bow is None else bow
-    v1 = detailed.shoot(bow, n=n, method="rk4", cfl=1.0).arrow_speed
-    v2 = detailed.shoot(bow, n=2 * n, method="rk4", cfl=1.0).arrow_speed
+    if string_model == "straight":
+        kw = dict(method="rk4", cfl=1.0, string_model="straight")
+    else:
+        kw = dict(segments=16, cfl=0.8, string_model="flexible")
+    v1 = detailed.shoot(bow, n=32, **kw).arrow_speed
+    v2 = detailed.shoot(bow, n=64, **kw).arrow_speed
     return v2 + (v2 - v1) / 3.0
 
 
-def time_one_shot(repeats: int = 7) -> tuple[float, float]:
-    """(minimum wall time [s], arrow speed [m/s]) of one default KL shot."""
+def time_one_shot(string_model: str | None = None, repeats: int = 7) -> tuple[float, float]:
+    """(minimum wall time [s], arrow speed [m/s]) of one default KL shot (goal 60 ms)."""
     bow = preset("kl")
-    detailed.shoot(bow)                                  # warm up imports and caches
+    kw = {} if string_model is None else {"string_model": string_model}
+    detailed.shoot(bow, **kw)                            # warm up imports and caches
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        shot = detailed.shoot(bow)
+        shot = detailed.shoot(bow, **kw)
         times.append(time.perf_counter() - t0)
     return min(times), shot.arrow_speed
 
@@ -137,12 +145,13 @@ def sweep_designs() -> tuple[list, np.ndarray]:
     return designs, np.linspace(250.0, 650.0, 20) * u.GR
 
 
-def time_sweep() -> tuple[float, int, int]:
-    """(wall time [s], shots, failed shots) of the 1 000-shot sweep on all cores."""
+def time_sweep(string_model: str | None = None) -> tuple[float, int, int]:
+    """(wall time [s], shots, failed shots) of the 1 000-shot sweep on all cores (goal 5 s)."""
     from .sweep import sweep
     designs, arrows = sweep_designs()
+    kw = {} if string_model is None else {"string_model": string_model}
     t0 = time.perf_counter()
-    result = sweep(designs, arrows)
+    result = sweep(designs, arrows, progress=False, **kw)
     return time.perf_counter() - t0, len(designs) * len(arrows), len(result.errors)
 
 
@@ -167,16 +176,19 @@ def run_lumped(quick: bool) -> None:
 
 
 def run_detailed(quick: bool) -> None:
-    t, v = time_one_shot()
-    print(f"detailed model, one KL shot (n = {detailed.DEFAULT_N}, {detailed.DEFAULT_METHOD}): "
-          f"{1e3 * t:.1f} ms, arrow speed {v / u.FPS:.3f} ft/s")
-    if not quick:
-        ref = reference_speed()
-        print(f"  reference (RK4, n = 32 and 64, Richardson): {ref / u.FPS:.3f} ft/s; "
-              f"error {100 * (v - ref) / ref:+.3f} %")
-    ts, shots, failed = time_sweep()
-    print(f"  sweep: {shots} shots ({failed} failed) in {ts:.2f} s "
-          f"({1e3 * ts / shots:.2f} ms per shot)")
+    for model in detailed.STRING_MODELS:
+        t, v = time_one_shot(model)
+        print(f"detailed model, {model} string, one KL shot (n = {detailed.DEFAULT_N}, "
+              f"{detailed.DEFAULT_METHOD}): {1e3 * t:.1f} ms (goal 60 ms), "
+              f"arrow speed {v / u.FPS:.3f} ft/s")
+        if not quick:
+            ref = reference_speed(string_model=model)
+            print(f"  converged (n = 32 and 64, Richardson): {ref / u.FPS:.3f} ft/s; "
+                  f"error {100 * (v - ref) / ref:+.3f} % (goal 0.3 %)")
+        ts, shots, failed = time_sweep(model)
+        print(f"  sweep: {shots} shots ({failed} failed) in {ts:.2f} s on all cores (goal 5 s; "
+              f"{1e3 * ts / shots:.2f} ms per shot)")
+    print(f"  (default string model: {detailed.DEFAULT_STRING_MODEL})")
 
 
 def run_diagnosis(quick: bool) -> None:

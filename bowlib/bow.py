@@ -26,6 +26,7 @@ File form (every key documented in :data:`FILE_KEYS`)::
     density_lb_ft3 = 43.0
     [string]
     mass_gr = 105.0       # whole string
+    model = "flexible"    # optional: "flexible" or "straight" (the detailed model's string)
     [arrow]
     mass_gr = 385.0
 """
@@ -147,16 +148,26 @@ FILE_KEYS: tuple[KeySpec, ...] = (
             "handle; higher modes are damped in proportion to their frequency; no effect on "
             "the static curves; default 0"),
     KeySpec("string", "mass", "mass", True,
-            "mass of the whole string, spread evenly along it (in the shot each half stays "
-            "straight, so a third of it moves with the arrow at exit)"),
+            "mass of the whole string, spread evenly along it (with [string] model = "
+            "\"straight\" each half stays straight in the shot, so a third of it moves with "
+            "the arrow at exit; \"flexible\" lets it sag and whip)"),
     KeySpec("string", "EA", "force", False,
             "axial stiffness of the whole string (force per unit strain: tension = EA * "
             "stretch / rest length; it never pushes); omitted = inextensible"),
     KeySpec("string", "centre_mass", "mass", False,
             "extra point mass at the string centre, moving with the arrow (nock point, serving, "
             "silencers); default 0"),
+    KeySpec("string", "model", "text", False,
+            "how the detailed model treats the string: \"flexible\" (each half string a chain "
+            "of point masses that can sag and whip, tension only, with the arrow in unilateral "
+            "contact with its centre; bowlib.models.flexible) or \"straight\" (Kooi's classic "
+            "model: each half string stays straight and a third of its mass moves with the "
+            "arrow at exit); default: the library's (bowlib.models.detailed."
+            "DEFAULT_STRING_MODEL)"),
     KeySpec("arrow", "mass", "mass", True, "arrow mass"),
 )
+
+STRING_MODELS = ("flexible", "straight")
 
 _SECTIONS = ("bow", "limb", "material", "string", "arrow")
 
@@ -343,11 +354,15 @@ class String:
         inextensible string.
     centre_mass : float
         Extra mass at the string centre (nock point, serving, silencers) [kg].
+    model : str or None
+        ``"flexible"`` or ``"straight"`` (see ``[string] model``); None: the detailed model's
+        default.
     """
 
     mass: float
     EA: float = math.inf
     centre_mass: float = 0.0
+    model: str | None = None
 
     @property
     def inextensible(self) -> bool:
@@ -567,7 +582,8 @@ def from_dict(data: dict[str, Any], default_name: str = "unnamed") -> Bow:
         limb=limb,
         material=material,
         string=String(mass=need("string", "mass"), EA=opt("string", "EA", math.inf),
-                      centre_mass=opt("string", "centre_mass", 0.0)),
+                      centre_mass=opt("string", "centre_mass", 0.0),
+                      model=opt("string", "model", None)),
         arrow=Arrow(mass=need("arrow", "mass")),
     )
     validate(bow)
@@ -719,6 +735,9 @@ def validate(bow: Bow) -> None:
     nonneg(bow.string.centre_mass, "[string] centre_mass_gr")
     if not (bow.string.EA > 0):
         raise BowFileError(f"[string] EA_lbf: must be positive, got {bow.string.EA / u.LBF:g} lbf")
+    if bow.string.model is not None and bow.string.model not in STRING_MODELS:
+        raise BowFileError(f"[string] model: must be \"flexible\" or \"straight\", got "
+                           f"{bow.string.model!r}")
     positive(bow.arrow.mass, "[arrow] mass_gr")
 
 
@@ -805,6 +824,8 @@ def dumps(bow: Bow) -> str:
         lines.append(f"EA_lbf = {_fmt(bow.string.EA / u.LBF)}")
     if bow.string.centre_mass:
         lines.append(f"centre_mass_gr = {_fmt(bow.string.centre_mass / u.GR)}")
+    if bow.string.model is not None:
+        lines.append(f"model = {_toml_str(bow.string.model)}")
     lines += ["", "[arrow]", f"mass_gr = {_fmt(bow.arrow.mass / u.GR)}", ""]
     return "\n".join(lines)
 
