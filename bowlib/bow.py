@@ -116,6 +116,10 @@ FILE_KEYS: tuple[KeySpec, ...] = (
             "curve; while the limb unloads its joint moments are (1 - H) times the loading ones, "
             "so the slow let-down curve is (1 - H) times the draw curve (inextensible string) "
             "and the same friction acts in the shot (bowlib.models.detailed); default 0"),
+    KeySpec("material", "strain_limit", "fraction", False,
+            "the largest surface strain the material takes without damage (set or breakage); "
+            "a design strained beyond it at full draw is shot, with a warning; default "
+            "0.01, a typical limit of bow woods (yew, osage, hickory in bending: 0.8 to 1.2 %)"),
     KeySpec("material", "damping", "fraction", False,
             "internal friction, viscous (Kelvin-Voigt, stress = E strain + eta strain rate): "
             "the damping ratio of the first bending mode of the unbraced limb clamped at the "
@@ -126,7 +130,9 @@ FILE_KEYS: tuple[KeySpec, ...] = (
             "straight, so a third of it moves with the arrow at exit)"),
     KeySpec("string", "EA", "force", False,
             "axial stiffness of the whole string (force per unit strain: tension = EA * "
-            "stretch / rest length; it never pushes); omitted = inextensible"),
+            "stretch / rest length; it never pushes); omitted = inextensible; from "
+            "1e7 lbf on (a stretch below 1e-5 under any bow's tension) the string is taken "
+            "as inextensible"),
     KeySpec("string", "centre_mass", "mass", False,
             "extra point mass at the string centre, moving with the arrow (nock point, serving, "
             "silencers); default 0"),
@@ -134,6 +140,54 @@ FILE_KEYS: tuple[KeySpec, ...] = (
 )
 
 _SECTIONS = ("bow", "limb", "material", "string", "arrow")
+
+DEFAULT_STRAIN_LIMIT = 0.01    # bow woods in bending: ~0.8-1.2 % before set or breakage
+MAX_STATIONS = 1000            # stations in a limb table
+EA_RIGID_LBF = 1e7             # a string stiffer than this is taken as inextensible
+MAX_FILE_BYTES = 1_000_000     # a bow file is a few hundred bytes
+MAX_NESTING = 50               # arrays or tables nested deeper than this are refused
+
+# Limits no real bow exceeds (file units); a value outside is refused, naming the range.
+LIMITS: dict[str, tuple[float, float, str]] = {
+    "[bow] length_in": (2.0, 240.0, "a bow is 2 to 240 in long"),
+    "[bow] draw_in": (0.1, 120.0, "a draw is at most 120 in"),
+    "[limb] width_in": (1e-3, 24.0, "a limb is 0.001 to 24 in wide"),
+    "[limb] thickness_in": (1e-5, 12.0, "a limb is at most 12 in thick"),
+    "[limb] thickness_at_handle_in": (1e-5, 12.0, "a limb is at most 12 in thick"),
+    "[limb] thickness_min_in": (1e-5, 12.0, "a limb is at most 12 in thick"),
+    "[limb] tip_mass_gr": (0.0, 20000.0, "a tip mass is at most 20 000 gr"),
+    "[material] E_psi": (1e4, 1e8, "a limb material's modulus is 1e4 to 1e8 psi (bow woods "
+                         "1.2e6 to 2.5e6, glass 6e6, carbon 2e7)"),
+    "[material] density_lb_ft3": (1e-3, 1000.0, "a material's density is at most 1000 "
+                                  "lb/ft^3 (woods 25 to 60)"),
+    "[material] hysteresis": (0.0, 0.75, "a bow that loses more than 75 % of its draw energy "
+                              "in a slow draw and let-down is not a bow"),
+    "[material] strain_limit": (1e-4, 0.2, "a material breaks between 0.01 % and 20 % strain"),
+    "[string] mass_gr": (0.0, 20000.0, "a string is at most 20 000 gr"),
+    "[string] centre_mass_gr": (0.0, 20000.0, "a mass at the string centre is at most "
+                                "20 000 gr"),
+    "[arrow] mass_gr": (0.0, 20000.0, "an arrow is at most 20 000 gr"),
+}
+
+MAX_ARROW_MASS = LIMITS["[arrow] mass_gr"][1] * u.GR
+
+
+def _effective_EA(EA: float) -> float:
+    """``[string] EA`` [N] as the models use it: inextensible from :data:`EA_RIGID_LBF` on."""
+    return math.inf if EA >= EA_RIGID_LBF * u.LBF else EA
+
+
+def check_arrow_mass(mass: float, where: str = "[arrow] mass_gr") -> float:
+    """An arrow mass [kg], refused unless positive, finite and at most :data:`MAX_ARROW_MASS`."""
+    if isinstance(mass, bool) or not isinstance(mass, (int, float, np.floating)):
+        raise BowFileError(f"{where}: expected a number, got {_short(mass)}")
+    mass = float(mass)
+    if not (math.isfinite(mass) and mass > 0):
+        raise BowFileError(f"{where}: must be positive, got {mass / u.GR:g} gr")
+    if mass > MAX_ARROW_MASS:
+        raise BowFileError(f"{where}: {mass / u.GR:g} gr is beyond any arrow (at most "
+                           f"{MAX_ARROW_MASS / u.GR:g} gr)")
+    return mass
 
 
 # --- the design -----------------------------------------------------------------------------------
@@ -199,12 +253,15 @@ class Material:
         let-down loop [-].
     damping : float
         Viscous (Kelvin-Voigt) internal friction: damping ratio of the limb's first mode [-].
+    strain_limit : float
+        Largest surface strain the material takes without damage [-] (warnings only).
     """
 
     E: float
     density: float
     hysteresis: float = 0.0
     damping: float = 0.0
+    strain_limit: float = 0.01
 
 
 @dataclass(frozen=True)
@@ -322,16 +379,30 @@ def _split_key(section: str, key: str) -> tuple[KeySpec, float]:
 
 def _number(value: Any, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise BowFileError(f"{where}: expected a number, got {value!r}")
-    value = float(value)
+        raise BowFileError(f"{where}: expected a number, got {_short(value)}")
+    try:
+        value = float(value)
+    except OverflowError:
+        raise BowFileError(f"{where}: the number {_short(value)} is far too large") from None
     if not math.isfinite(value):
         raise BowFileError(f"{where}: must be a finite number, got {value!r}")
     return value
 
 
+def _short(value: Any, limit: int = 60) -> str:
+    """``repr(value)``, cut short for an error message."""
+    try:
+        text = repr(value)
+    except (RecursionError, ValueError):
+        text = f"<{type(value).__name__}>"
+    return text if len(text) <= limit else text[:limit] + " ..."
+
+
 def _numbers(value: Any, where: str) -> tuple[float, ...]:
     if not isinstance(value, list):
-        raise BowFileError(f"{where}: expected a list of numbers, got {value!r}")
+        raise BowFileError(f"{where}: expected a list of numbers, got {_short(value)}")
+    if len(value) > MAX_STATIONS:
+        raise BowFileError(f"{where}: {len(value)} stations; at most {MAX_STATIONS}")
     return tuple(_number(v, f"{where}[{i}]") for i, v in enumerate(value))
 
 
@@ -344,7 +415,8 @@ def from_dict(data: dict[str, Any], default_name: str = "unnamed") -> Bow:
     for top_key, top_val in data.items():
         if top_key in _SECTIONS:
             if not isinstance(top_val, dict):
-                raise BowFileError(f"[{top_key}]: expected a table (section), got {top_val!r}")
+                raise BowFileError(f"[{top_key}]: expected a table (section), got "
+                                   f"{_short(top_val)}")
             items = [(top_key, k, v) for k, v in top_val.items()]
         elif isinstance(top_val, dict):
             raise BowFileError(f"[{top_key}]: unknown section; known sections: "
@@ -360,12 +432,12 @@ def from_dict(data: dict[str, Any], default_name: str = "unnamed") -> Bow:
             where[ident] = w
             if spec.dimension == "text":
                 if not isinstance(val, str):
-                    raise BowFileError(f"{w}: expected text, got {val!r}")
+                    raise BowFileError(f"{w}: expected text, got {_short(val)}")
                 values[ident] = val
             elif section == "limb" and spec.name == "thickness" and key == "thickness":
                 if val != "circular-arc":
                     raise BowFileError(f"{w}: expected \"circular-arc\" (or use thickness_in "
-                                       f"with a list), got {val!r}")
+                                       f"with a list), got {_short(val)}")
                 values[ident] = "circular-arc"
             elif section == "limb" and spec.name in ("s", "width", "thickness"):
                 values[ident] = tuple(x * factor for x in _numbers(val, w))
@@ -407,8 +479,9 @@ def from_dict(data: dict[str, Any], default_name: str = "unnamed") -> Bow:
         limb=limb,
         material=Material(E=need("material", "E"), density=need("material", "density"),
                           hysteresis=opt("material", "hysteresis", 0.0),
-                          damping=opt("material", "damping", 0.0)),
-        string=String(mass=need("string", "mass"), EA=opt("string", "EA", math.inf),
+                          damping=opt("material", "damping", 0.0),
+                          strain_limit=opt("material", "strain_limit", DEFAULT_STRAIN_LIMIT)),
+        string=String(mass=need("string", "mass"), EA=_effective_EA(opt("string", "EA", math.inf)),
                       centre_mass=opt("string", "centre_mass", 0.0)),
         arrow=Arrow(mass=need("arrow", "mass")),
     )
@@ -487,6 +560,34 @@ def validate(bow: Bow) -> None:
     if not (bow.string.EA > 0):
         raise BowFileError(f"[string] EA_lbf: must be positive, got {bow.string.EA / u.LBF:g} lbf")
     positive(bow.arrow.mass, "[arrow] mass_gr")
+    sl = bow.material.strain_limit
+    if not (isinstance(sl, (int, float)) and math.isfinite(sl)):
+        raise BowFileError(f"[material] strain_limit: must be a finite number, got {sl!r}")
+    values = {
+        "[bow] length_in": [bow.length / u.IN], "[bow] draw_in": [bow.draw / u.IN],
+        "[limb] width_in": [w / u.IN for w in limb.width],
+        "[limb] thickness_in": ([t / u.IN for t in limb.thickness]
+                                if limb.thickness_rule == "table" else []),
+        "[limb] thickness_at_handle_in": ([limb.thickness_at_handle / u.IN]
+                                          if limb.thickness_rule != "table" else []),
+        "[limb] thickness_min_in": ([limb.thickness_min / u.IN]
+                                    if limb.thickness_rule != "table" else []),
+        "[limb] tip_mass_gr": [limb.tip_mass / u.GR],
+        "[material] E_psi": [bow.material.E / u.PSI],
+        "[material] density_lb_ft3": [bow.material.density / u.LB_FT3],
+        "[material] hysteresis": [h], "[material] strain_limit": [sl],
+        "[string] mass_gr": [bow.string.mass / u.GR],
+        "[string] centre_mass_gr": [bow.string.centre_mass / u.GR],
+        "[arrow] mass_gr": [bow.arrow.mass / u.GR],
+    }
+    for key, vals in values.items():
+        lo, hi, why = LIMITS[key]
+        for i, v in enumerate(vals):
+            if not lo <= v <= hi:
+                at = f"[{i}]" if len(vals) > 1 else ""
+                raise BowFileError(f"{key}{at}: {v:g} is out of range [{lo:g}, {hi:g}]: {why}")
+    if len(s) > MAX_STATIONS:
+        raise BowFileError(f"[limb] s: {len(s)} stations; at most {MAX_STATIONS}")
 
 
 def _show(value: float, key: str) -> str:
@@ -496,22 +597,75 @@ def _show(value: float, key: str) -> str:
     return f"{value / factor:g}" + (f" {unit}" if unit != "ft3" else " lb/ft^3")
 
 
+def _nesting(text: str, limit: int) -> int | None:
+    """The line of the first bracket nested deeper than ``limit`` (outside strings, roughly),
+    or None."""
+    depth = 0
+    quote = None
+    comment = False
+    line = 1
+    for ch in text:
+        if ch == "\n":
+            line += 1
+            comment = False
+        if comment:
+            continue
+        if quote:
+            if ch == quote:
+                quote = None
+            continue
+        if ch == "#":
+            comment = True
+        elif ch in "\"'":
+            quote = ch
+        elif ch in "[{":
+            depth += 1
+            if depth > limit:
+                return line
+        elif ch in "]}":
+            depth = max(depth - 1, 0)
+    return None
+
+
 def loads(text: str, default_name: str = "unnamed") -> Bow:
-    """Parse a bow file from TOML text."""
+    """Parse a bow file from TOML text (a leading UTF-8 byte-order mark is skipped)."""
+    if text.startswith("\ufeff"):
+        text = text[1:]
+    deep = _nesting(text, MAX_NESTING)
+    if deep is not None:
+        raise BowFileError(f"bow file: line {deep}: arrays or tables nested more than "
+                           f"{MAX_NESTING} deep")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise BowFileError(f"bow file is not valid TOML: {exc}") from None
+    except RecursionError:
+        raise BowFileError("bow file: nested too deeply") from None
     return from_dict(data, default_name)
+
+
+def decode_text(raw: bytes, name: str, error: type = ValueError) -> str:
+    """UTF-8 text of a file (a byte-order mark skipped); a file that is not UTF-8 is refused
+    with its name and the line of the first bad byte."""
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = raw[:exc.start].count(b"\n") + 1
+        raise error(f"{name}: line {line}: not UTF-8 text (byte 0x{raw[exc.start]:02x}); save "
+                    f"the file as UTF-8") from None
 
 
 def load(path: str | Path) -> Bow:
     """Read a bow file (TOML)."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        raw = path.read_bytes()
     except OSError as exc:
         raise BowFileError(f"cannot read bow file {str(path)!r}: {exc.strerror}") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise BowFileError(f"{path.name}: {len(raw)} bytes; a bow file is at most "
+                           f"{MAX_FILE_BYTES} bytes")
+    text = decode_text(raw, path.name, BowFileError)
     try:
         return loads(text, default_name=path.stem)
     except BowFileError as exc:
@@ -549,6 +703,8 @@ def dumps(bow: Bow) -> str:
         lines.append(f"hysteresis = {_fmt(bow.material.hysteresis)}")
     if bow.material.damping:
         lines.append(f"damping = {_fmt(bow.material.damping)}")
+    if bow.material.strain_limit != DEFAULT_STRAIN_LIMIT:
+        lines.append(f"strain_limit = {_fmt(bow.material.strain_limit)}")
     lines += [
               "", "[string]", f"mass_gr = {_fmt(bow.string.mass / u.GR)}"]
     if not bow.string.inextensible:

@@ -215,14 +215,19 @@ class Noise:
 
 
 def _noise(rec: Recording) -> Noise:
-    sf = np.sqrt(rec.sigma_force**2 + (MODEL_FORCE_ERROR * rec.force) ** 2)
-    sl = (np.sqrt(rec.sigma_force**2 + (MODEL_FORCE_ERROR * rec.letdown_force) ** 2)
+    for name, value in (("uncertainty.force_lbf", rec.sigma_force),
+                        ("uncertainty.speed_fps", rec.sigma_speed)):
+        if not (math.isfinite(value) and value > 0):
+            raise RecordingError(f"{name}: must be a positive finite number, got {value!r}")
+    # hypot, not the root of squares: no overflow whatever the noise given
+    sf = np.hypot(rec.sigma_force, MODEL_FORCE_ERROR * rec.force)
+    sl = (np.hypot(rec.sigma_force, MODEL_FORCE_ERROR * rec.letdown_force)
           if rec.has_letdown else None)
     masses, group, count = np.unique(rec.arrow_mass, return_inverse=True, return_counts=True)
     mean_speed = np.bincount(group, rec.speed) / count
     # the model error is the same for every shot of one arrow: it is added to the error of the
     # arrow's mean speed, not to each shot's
-    sg = np.sqrt(rec.sigma_speed**2 / count + (MODEL_SPEED_ERROR * mean_speed) ** 2)
+    sg = np.hypot(rec.sigma_speed / np.sqrt(count), MODEL_SPEED_ERROR * mean_speed)
     return Noise(sf, sl, np.full(rec.speed.shape, rec.sigma_speed), group, count, sg)
 
 
@@ -447,10 +452,11 @@ def _check(bow: Bow, rec: Recording) -> None:
                              f"bow's brace height ({bow.brace / u.IN:g} in)")
     if np.sum(rec.draw > bow.brace) < 3:
         raise RecordingError("force_draw: too few points beyond the brace height (need 3)")
-    top = max(rec.draw[-1], rec.letdown_draw[-1] if rec.has_letdown else 0.0)
-    if top > 1.5 * bow.draw:
-        raise RecordingError(f"force_draw.draw_in: {top / u.IN:g} in is far beyond the bow's "
-                             f"full draw ({bow.draw / u.IN:g} in)")
+    for name, draws in (("force_draw", rec.draw),
+                        ("let_down", rec.letdown_draw if rec.has_letdown else None)):
+        if draws is not None and draws[-1] > 1.5 * bow.draw:
+            raise RecordingError(f"{name}.draw_in: {draws[-1] / u.IN:g} in is far beyond the "
+                                 f"bow's full draw ({bow.draw / u.IN:g} in)")
 
 
 def diagnose(bow: Bow, rec: Recording, effects: Sequence[str] | None = None,
@@ -488,7 +494,11 @@ def diagnose(bow: Bow, rec: Recording, effects: Sequence[str] | None = None,
     sf = noise.force
     p = base_curve_pred.force
     f0 = float(np.sum(rec.force * p / sf**2) / np.sum(p * p / sf**2))
-    if not (0.5 < f0 < 2.0):
+    if not (math.isfinite(f0) and 0.5 < f0 < 2.0):
+        if not math.isfinite(f0):
+            raise RecordingError("force_draw: the recorded forces cannot be compared with the "
+                                 "bow file's (its predicted forces are zero); this recording "
+                                 "does not belong to this bow")
         raise RecordingError(f"force_draw: the recorded forces are {f0:.2f} times the bow "
                              f"file's; this recording does not belong to this bow")
     bow0 = bow.replace(material=dict(E=bow.material.E * f0))

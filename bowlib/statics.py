@@ -150,10 +150,17 @@ def set_curvature(set_offset: float, length: float) -> float:
     return sign * brentq(offset, 1e-12 / length, math.pi / length, xtol=1e-15, rtol=1e-14)
 
 
+MAX_N = 1000            # bars per limb: n = 48 is within 0.05 % of n -> inf already
+
+
 def discretise(bow: Bow, n: int = DEFAULT_N) -> Chain:
-    """The Hencky chain of ``bow``'s working limb with ``n`` bars."""
-    if n < 2:
-        raise ValueError(f"n: need at least 2 bars, got {n}")
+    """The Hencky chain of ``bow``'s working limb with ``n`` bars (2 to :data:`MAX_N`)."""
+    if isinstance(n, bool) or int(n) != n or n < 2:
+        raise ValueError(f"n: need an integer number of bars >= 2, got {n!r}")
+    if n > MAX_N:
+        raise ValueError(f"n: at most {MAX_N} bars per limb, got {n} (the default {DEFAULT_N} "
+                         f"is within 0.05 % of the converged draw weight)")
+    n = int(n)
     L = bow.limb_length
     h = L / n
     s_joint = np.arange(n) * h
@@ -195,13 +202,15 @@ def _newton(fun, q: np.ndarray, scale: np.ndarray, tol: float = 1e-11, maxiter: 
         if not np.isfinite(big):
             return q, False
         step = 1.0 if big <= max_step else max_step / big
-        while True:
+        for _ in range(40):                # step halving, bounded: never a hang
             q_new = q + step * dq
             r_new, J_new = fun(q_new)
             norm_new = np.linalg.norm(r_new)
             if np.isfinite(norm_new) and (norm_new < norm or step < 1e-3 or big * step < tol):
                 break
             step *= 0.5
+        else:
+            return q, False
         q, r, J, norm = q_new, r_new, J_new, norm_new
         if big * step < tol:
             return q, bool(np.all(np.isfinite(q)))
@@ -260,6 +269,28 @@ def _draw_system(chain: Chain, b: float, l0: float, EA: float):
         J[-1, -1] = -l0 * inv_EA
         return r, J
     return fun
+
+
+def _walk(chain: Chain, l0: float, EA: float, q: np.ndarray, b0: float, b1: float,
+          scale: np.ndarray, depth: int = 7) -> tuple[np.ndarray, bool]:
+    """Continue the equilibrium ``q`` at draw ``b0`` to ``b1`` in 2, 4, ... 2**depth equal
+    steps (each from the last, with a secant predictor), until every step converges."""
+    for level in range(1, depth + 1):
+        k = 2 ** level
+        qi, prev, ok = q, None, True
+        bs = np.linspace(b0, b1, k + 1)
+        for j in range(1, k + 1):
+            guess = qi if prev is None else qi + (qi - prev)
+            qn, ok = _newton(_draw_system(chain, float(bs[j]), l0, EA), guess, scale)
+            if not ok:
+                qn, ok = _newton(_draw_system(chain, float(bs[j]), l0, EA), qi, scale)
+            if not ok or qn[-1] <= 0:
+                ok = False
+                break
+            prev, qi = qi, qn
+        if ok:
+            return qi, True
+    return q, False
 
 
 def tip_load(chain: Chain, force: tuple[float, float], theta0: np.ndarray | None = None
@@ -495,6 +526,10 @@ def draw_curve(bow: Bow, n: int = DEFAULT_N, points: int = DEFAULT_POINTS,
             qi, ok = _newton(_draw_system(chain, float(b), l0, EA), guess, scale)
             if not ok:
                 qi, ok = _newton(_draw_system(chain, float(b), l0, EA), q, scale)
+            if (not ok or qi[-1] <= 0) and i:
+                # the step was too long for Newton's method: walk there in shorter steps (the
+                # curve must not depend on how many draw positions are asked for)
+                qi, ok = _walk(chain, l0, EA, q, float(draws[i - 1]), float(b), scale)
             if not ok or qi[-1] <= 0:
                 raise StaticsError(f"[bow] draw_in: the bow cannot be drawn beyond "
                                    f"{draws[i - 1] / u.IN:.2f} in (no static equilibrium at "

@@ -80,7 +80,7 @@ from typing import Sequence
 import numpy as np
 
 from .. import units as u
-from ..bow import Bow, BowFileError
+from ..bow import Bow, BowFileError, _effective_EA, check_arrow_mass
 from ..shot import Shot
 from ..statics import DrawCurve, draw_curve
 
@@ -92,9 +92,12 @@ __all__ = ["DEFAULT_N", "DEFAULT_CFL", "DEFAULT_METHOD", "METHODS", "DynamicsErr
 
 DEFAULT_N = 16        # bars per limb (KL arrow speed within 0.2 % of n -> inf; see the chapter)
 DEFAULT_METHOD = "verlet"
-DEFAULT_CFL = {"verlet": 1.6, "rk4": 2.2}   # dt = cfl / omega_max, below the stability limits
+DEFAULT_CFL = {"verlet": 1.0, "rk4": 2.2}   # dt = cfl / omega_max, below the stability limits
+DAMPED_CFL = 0.7      # Verlet with [material] damping (its dissipation is first order in dt)
 CURVE_POINTS = 17     # draw positions of the static curve computed for each design
 MAX_STEPS = 20000     # at least this many steps are allowed, and 8 shot durations (below)
+MAX_TOTAL_STEPS = 2_000_000  # a shot that would need more is refused before it starts
+MAX_N = 128           # bars per limb (n = 16 is within 0.2 % of n -> inf)
 LATE = 8.0            # a shot that lasts LATE times its rough duration (t_scale, ~4 times the
                       # KL's real one) is refused: never a hang
 
@@ -172,19 +175,24 @@ def first_mode(bow: Bow, n: int = DEFAULT_N) -> float:
     """First natural frequency [rad/s] of the unbraced limb, clamped at the handle (small
     vibrations about the unstrung shape; the chain of ``n`` bars, tip mass included, no string).
     The Kelvin–Voigt ``[material] damping`` is the damping ratio of this mode."""
-    from scipy.linalg import eigh
+    from scipy.linalg import eigh, LinAlgError
     from ..statics import discretise
     chain = discretise(bow, n)
     kb = chain.k / (1.0 + hysteresis_factor(bow.material.hysteresis))
     M = _limb_mass_matrix(chain.theta0(), chain.h, _mass_outboard(chain.node_mass[1:]))
-    w2 = eigh(_hessian(kb), M, eigvals_only=True, subset_by_index=[0, 0])[0]
+    try:
+        w2 = eigh(_hessian(kb), M, eigvals_only=True, subset_by_index=[0, 0])[0]
+    except (LinAlgError, ValueError):
+        w2 = float("nan")
+    if not (math.isfinite(w2) and w2 > 0):
+        raise DynamicsError("[material] damping: the limb's first vibration mode cannot be "
+                            "computed (check density_lb_ft3, E_psi and the limb's dimensions)")
     return float(math.sqrt(w2))
 
 
 def _problem(bow: Bow, arrow_mass: float, n: int, curve: DrawCurve | None = None) -> _Problem:
-    from scipy.linalg import eigh
-    if not (math.isfinite(arrow_mass) and arrow_mass > 0):
-        raise BowFileError(f"[arrow] mass_gr: must be positive, got {arrow_mass / u.GR:g} gr")
+    from scipy.linalg import eigh, LinAlgError
+    arrow_mass = check_arrow_mass(arrow_mass)
     if curve is None:
         curve = draw_curve(bow, n=n, points=CURVE_POINTS)
     chain = curve.chain
@@ -199,7 +207,7 @@ def _problem(bow: Bow, arrow_mass: float, n: int, curve: DrawCurve | None = None
     h2S = chain.h ** 2 * S[np.maximum.outer(idx, idx)]
     m_centre = 0.5 * bow.string.centre_mass
     Mcc = 0.5 * arrow_mass + m_centre + mh / 3.0
-    EA = bow.string.EA
+    EA = _effective_EA(bow.string.EA)
     l0 = 0.5 * curve.string_rest_length
     theta_full = curve.theta[-1]
     q0 = np.append(theta_full, bow.draw)
@@ -213,8 +221,16 @@ def _problem(bow: Bow, arrow_mass: float, n: int, curve: DrawCurve | None = None
     draw_loss = 2.0 * c_h / (1.0 + c_h) * (U_full_k - U_brace_k)
     # highest natural frequency: the chain at full draw (string share at the tip) ...
     Mfull = h2S * np.cos(theta_full[:, None] - theta_full[None, :])
-    w2 = eigh(_hessian(kb), Mfull, eigvals_only=True, subset_by_index=[n - 1, n - 1])[0]
+    try:
+        w2 = eigh(_hessian(kb), Mfull, eigvals_only=True, subset_by_index=[n - 1, n - 1])[0]
+    except (LinAlgError, ValueError):
+        raise DynamicsError("[material] density_lb_ft3: the limb's vibration modes cannot be "
+                            "computed (its mass and stiffness are too far apart; check "
+                            "density_lb_ft3, E_psi and the limb's dimensions)") from None
     omega = math.sqrt(max(w2, 0.0))
+    if not (math.isfinite(omega) and omega > 0):
+        raise DynamicsError("[material] density_lb_ft3: the limb has no finite vibration "
+                            "frequency (check density_lb_ft3, E_psi and the limb's dimensions)")
     # ... and the string stretching between the tip and the centre
     if not math.isinf(EA):
         m_t = node_m[-1] + mh / 3.0
@@ -382,8 +398,15 @@ def _moments(b: _Batch, th: np.ndarray, w: np.ndarray):
         return mom, b.zeros
     dd = w.copy()
     dd[:, 1:] -= w[:, :-1]
-    fric = (b.c_h * b.sigma)[:, None] * mom
-    return mom + fric, (fric * dd).sum(axis=1)
+    # the friction acts only while the limb moves the way it last turned (sigma): inside the
+    # dead band, where the strain energy has begun to move back, it rests (the moment lies
+    # between the loading and unloading branches, as for a sticking joint), so that it never
+    # does work on the limb (a friction that pushed would feed the limb's vibration on an
+    # elastic string and throw a heavy arrow off)
+    rate = (mom * dd).sum(axis=1)                   # dU/dt of the backbone
+    active = np.where(rate * b.sigma > 0.0, b.c_h * b.sigma, 0.0)
+    fric = active[:, None] * mom
+    return mom + fric, active * rate
 
 
 def _solve(A: np.ndarray, r: np.ndarray) -> np.ndarray:
@@ -693,7 +716,12 @@ def _problems(bows: Sequence[Bow], arrow_masses: Sequence[float | None], n: int,
     for bow, m in zip(bows, arrow_masses):
         key = id(bow)
         if key not in curves:
-            curves[key] = draw_curve(bow, n=n, points=CURVE_POINTS)
+            try:
+                curves[key] = draw_curve(bow, n=n, points=CURVE_POINTS)
+            except BowFileError as exc:
+                curves[key] = exc
+        if isinstance(curves[key], Exception):
+            raise curves[key]
         prob = _problem(bow, bow.arrow.mass if m is None else float(m), n, curves[key])
         _check_static(prob)
         probs.append(prob)
@@ -812,19 +840,37 @@ def _dt(p: _Problem, cfl: float | None, dt: float | None, method: str) -> float:
             raise ValueError(f"dt: {dt:g} s is beyond the stability limit of {method} for this "
                              f"chain ({_CFL_LIMIT[method] / p.omega_max:.3g} s: its fastest mode "
                              f"has omega = {p.omega_max:.4g} rad/s)")
+        _check_steps(p, float(dt))
         return float(dt)
     limit = _CFL_LIMIT[method]
-    cfl = DEFAULT_CFL[method] if cfl is None else cfl
+    if cfl is None:
+        cfl = DAMPED_CFL if (method == "verlet" and p.beta > 0) else DEFAULT_CFL[method]
     if not (math.isfinite(cfl) and 0 < cfl <= limit):
         raise ValueError(f"cfl: must be in (0, {limit}] (the stability limit of {method}), "
                          f"got {cfl!r}")
     # stability of the fastest mode, and at least ~100 steps over the shot
-    return min(cfl / p.omega_max, p.t_scale / 100.0)
+    step = min(cfl / p.omega_max, p.t_scale / 100.0)
+    _check_steps(p, step)
+    return step
+
+
+def _check_steps(p: _Problem, step: float) -> None:
+    if LATE * p.t_scale / step > MAX_TOTAL_STEPS:
+        raise DynamicsError(
+            f"n: the shot would need more than {MAX_TOTAL_STEPS} time steps (the chain's "
+            f"fastest mode, omega = {p.omega_max:.4g} rad/s with n = {p.n}, is very fast "
+            f"against the shot's {1e3 * p.t_scale:.3g} ms); use fewer bars, or check the "
+            f"limb's mass ([material] density_lb_ft3, [limb] tip_mass_gr), [string] EA_lbf "
+            f"and the arrow ({p.arrow_mass / u.GR:g} gr)")
 
 
 def _check_n(n: int) -> int:
-    if isinstance(n, bool) or int(n) != n or n < 2:
+    if (isinstance(n, bool) or not isinstance(n, (int, float, np.integer, np.floating))
+            or not math.isfinite(n) or int(n) != n or n < 2):
         raise ValueError(f"n: need an integer number of bars >= 2, got {n!r}")
+    if n > MAX_N:
+        raise ValueError(f"n: at most {MAX_N} bars per limb in the detailed model, got {n} "
+                         f"(the default {DEFAULT_N} is within 0.2 % of n -> inf)")
     return int(n)
 
 
@@ -907,17 +953,33 @@ def shoot_many(bows: Bow | Sequence[Bow], arrow_masses: Sequence[float | None] |
         raise ValueError(f"shoot_many: {len(bows)} bows but {len(arrow_masses)} arrow masses")
     if errors not in ("raise", "return"):
         raise ValueError(f"errors: 'raise' or 'return', got {errors!r}")
-    probs = _problems(bows, arrow_masses, n)
-    steps = np.array([_dt(p, cfl, None, method) for p in probs])
-    raws = _integrate(probs, steps, record, method)
-    out: list = []
-    for p, raw, step in zip(probs, raws, steps):
-        try:
-            out.append(_result(p, raw, step, record).shot)
-        except DynamicsError as exc:
-            if errors == "raise":
-                raise
-            out.append(exc)
+    if errors == "raise":
+        probs = _problems(bows, arrow_masses, n)
+        steps = [_dt(p, cfl, None, method) for p in probs]
+        slots = list(range(len(probs)))
+        out: list = [None] * len(probs)
+    else:
+        # a design that cannot be set up (statics, arrow) is recorded and the rest go on
+        out = [None] * len(bows)
+        probs, steps, slots, curves = [], [], [], {}
+        for k, (bow, m) in enumerate(zip(bows, arrow_masses)):
+            try:
+                p = _problems([bow], [m], n, curves)[0]
+                steps.append(_dt(p, cfl, None, method))
+            except (BowFileError, ValueError) as exc:
+                out[k] = exc if isinstance(exc, DynamicsError) else DynamicsError(str(exc))
+                continue
+            probs.append(p)
+            slots.append(k)
+    if probs:
+        raws = _integrate(probs, np.array(steps), record, method)
+        for k, p, raw, step in zip(slots, probs, raws, steps):
+            try:
+                out[k] = _result(p, raw, step, record).shot
+            except DynamicsError as exc:
+                if errors == "raise":
+                    raise
+                out[k] = exc
     return out
 
 

@@ -154,6 +154,7 @@ def shoot(bow: Bow, arrow_mass: float | None = None, params: HickmanParams | Non
         History samples.
     """
     validate(bow)
+    lumped.refuse_friction(bow, "Hickman's model")
     m = lumped.arrow_mass_of(bow, arrow_mass)
     params = parameters(bow) if params is None else params
     lb = build(bow, params)

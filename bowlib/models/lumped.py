@@ -62,11 +62,23 @@ class ModelError(BowFileError):
 
 def arrow_mass_of(bow, arrow_mass: float | None) -> float:
     """The arrow mass of a shot [kg]: ``arrow_mass``, or the bow's arrow; refused unless
-    positive and finite."""
+    positive, finite and at most :data:`bowlib.bow.MAX_ARROW_MASS`."""
+    from ..bow import check_arrow_mass
     m = bow.arrow.mass if arrow_mass is None else arrow_mass
-    if not (isinstance(m, (int, float)) and math.isfinite(m) and m > 0):
-        raise ModelError(f"arrow_mass: must be positive, got {m!r} kg")
-    return float(m)
+    try:
+        return check_arrow_mass(m, "[arrow] mass_gr" if arrow_mass is None else "arrow_mass")
+    except BowFileError as exc:
+        raise ModelError(str(exc)) from None
+
+
+def refuse_friction(bow, model: str) -> None:
+    """The lever models have no internal friction: a bow file with ``[material] hysteresis``
+    or ``damping`` is refused (as ``set_in`` is), never silently shot lossless."""
+    for key in ("hysteresis", "damping"):
+        if getattr(bow.material, key) != 0.0:
+            raise ModelError(f"[material] {key}: {model} has no internal friction of the limb "
+                             f"(it would shoot this bow as if {key} were 0); use the detailed "
+                             f"model (--model detailed), or remove the key")
 
 
 @dataclass(frozen=True)

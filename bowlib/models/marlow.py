@@ -74,6 +74,7 @@ def shoot(bow: Bow, arrow_mass: float | None = None, EA: float | None = None,
         History samples.
     """
     validate(bow)
+    lumped.refuse_friction(bow, "Marlow's model")
     m = lumped.arrow_mass_of(bow, arrow_mass)
     params = hickman.parameters(bow) if params is None else params
     lb = build(bow, params, EA)

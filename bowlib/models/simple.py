@@ -262,7 +262,18 @@ def match(bow: Bow, n_chain: int = 6, t_fit: float | None = None,
     if bow.limb.set != 0.0:
         raise ModelError("[limb] set_in: the simple model assumes straight unstrung limbs "
                          "(set and reflex are not modelled)")
-    return _match(bow, int(n_chain), None if t_fit is None else float(t_fit), int(samples), n)
+    try:
+        return _match(bow, int(n_chain), None if t_fit is None else float(t_fit), int(samples),
+                      n)
+    except ModelError as exc:
+        if not str(exc).startswith("L20"):
+            raise
+        # the fit's own parameter is no key of the bow file: say what it means for the design
+        raise ModelError(
+            "[limb] s: the simple model cannot be fitted to this limb: no two-joint lever "
+            "(inner limb with a mass, massless outer limb) matches its statics and its "
+            "vibration (the limb's stiffness or mass is spread too unevenly for the model); "
+            "use the detailed model (--model detailed)") from None
 
 
 @functools.lru_cache(maxsize=64)
@@ -383,6 +394,7 @@ def shoot(bow: Bow, arrow_mass: float | None = None, params: SimpleParams | None
         with it (−M_as ẍ; compare it with ``static_force``); ``string_tension`` the tension.
     """
     validate(bow)
+    lumped.refuse_friction(bow, "the simple model")
     m = lumped.arrow_mass_of(bow, arrow_mass)
     params = parameters(bow, **fit_options) if params is None else params
     lb = build(bow, params, EA)
