@@ -160,8 +160,6 @@ LIMITS: dict[str, tuple[float, float, str]] = {
                          "1.2e6 to 2.5e6, glass 6e6, carbon 2e7)"),
     "[material] density_lb_ft3": (1e-3, 1000.0, "a material's density is at most 1000 "
                                   "lb/ft^3 (woods 25 to 60)"),
-    "[material] hysteresis": (0.0, 0.75, "a bow that loses more than 75 % of its draw energy "
-                              "in a slow draw and let-down is not a bow"),
     "[material] strain_limit": (1e-4, 0.2, "a material breaks between 0.01 % and 20 % strain"),
     "[string] mass_gr": (0.0, 20000.0, "a string is at most 20 000 gr"),
     "[string] centre_mass_gr": (0.0, 20000.0, "a mass at the string centre is at most "
@@ -385,8 +383,15 @@ def _number(value: Any, where: str) -> float:
     except OverflowError:
         raise BowFileError(f"{where}: the number {_short(value)} is far too large") from None
     if not math.isfinite(value):
-        raise BowFileError(f"{where}: must be a finite number, got {value!r}")
+        raise BowFileError(f"{where}: must be a finite number, got {_nonfinite(value)}")
     return value
+
+
+def _nonfinite(value: float) -> str:
+    """How a non-finite input is named in a message ("NaN", "infinity")."""
+    if math.isnan(value):
+        return "NaN (not a number)"
+    return "infinity" if value > 0 else "minus infinity"
 
 
 def _short(value: Any, limit: int = 60) -> str:
@@ -575,7 +580,7 @@ def validate(bow: Bow) -> None:
         "[limb] tip_mass_gr": [limb.tip_mass / u.GR],
         "[material] E_psi": [bow.material.E / u.PSI],
         "[material] density_lb_ft3": [bow.material.density / u.LB_FT3],
-        "[material] hysteresis": [h], "[material] strain_limit": [sl],
+        "[material] strain_limit": [sl],
         "[string] mass_gr": [bow.string.mass / u.GR],
         "[string] centre_mass_gr": [bow.string.centre_mass / u.GR],
         "[arrow] mass_gr": [bow.arrow.mass / u.GR],

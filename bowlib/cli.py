@@ -53,7 +53,7 @@ def _emit(data: dict, as_json: bool, lines: Sequence[str]) -> None:
 
 # --- static ---------------------------------------------------------------------------------------
 
-PLAUSIBLE_DRAW_WEIGHT_LBF = (1.0, 500.0)   # outside: warn (check the units of E and t)
+PLAUSIBLE_DRAW_WEIGHT_LBF = (1.0, 1000.0)   # outside: warn (check the units of E and t)
 
 
 def design_warnings(bow, curve) -> list[str]:

@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from . import units as u
-from .bow import MAX_ARROW_MASS, decode_text
+from .bow import MAX_ARROW_MASS, _nonfinite, decode_text
 
 __all__ = ["Recording", "RecordingError", "load", "loads", "dumps", "dump", "from_csv",
            "channel_from_csv"]
@@ -154,7 +154,8 @@ def _array(values: Any, where: str, cap: int = MAX_CURVE_POINTS) -> np.ndarray:
             raise RecordingError(f"{where}[{i}]: the number {_short(v)} is far too "
                                  f"large") from None
         if not math.isfinite(v):
-            raise RecordingError(f"{where}[{i}]: must be a finite number, got {v!r}")
+            raise RecordingError(f"{where}[{i}]: must be a finite number, got "
+                                 f"{_nonfinite(v)}")
         out.append(v)
     return np.array(out)
 
@@ -329,7 +330,7 @@ def from_dict(data: dict) -> Recording:
 
 
 def _reject_constant(name: str):
-    raise RecordingError(f"recording: {name} is not a number JSON allows (use a finite number)")
+    raise RecordingError(f"recording: {name} is not a finite number (JSON has no {name})")
 
 
 def loads(text: str) -> Recording:

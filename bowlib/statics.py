@@ -190,7 +190,13 @@ def discretise(bow: Bow, n: int = DEFAULT_N) -> Chain:
 def _newton(fun, q: np.ndarray, scale: np.ndarray, tol: float = 1e-11, maxiter: int = 60,
             max_step: float = 0.3) -> tuple[np.ndarray, bool]:
     """Damped Newton: ``fun(q) -> (residual, jacobian)``; ``scale`` makes the unknowns
-    comparable.  Returns (q, converged)."""
+    comparable.  Returns (q, converged).  Bounded: at most ``maxiter`` steps of at most 40
+    halvings each; overflow on the way is a failure to converge, not a warning."""
+    with np.errstate(all="ignore"):
+        return _newton_steps(fun, q, scale, tol, maxiter, max_step)
+
+
+def _newton_steps(fun, q, scale, tol, maxiter, max_step):
     r, J = fun(q)
     norm = np.linalg.norm(r)
     for _ in range(maxiter):

@@ -48,18 +48,22 @@ Numerics
 --------
 The default time integrator is velocity Verlet (second order, one force evaluation per step;
 stable for ``omega·dt < 2``) with a fixed step ``dt = cfl/omega_max`` from the chain's highest
-natural frequency at full draw (``cfl = 1.6``); ``method="rk4"`` is the classical fourth-order
+natural frequency at full draw (``cfl = 1.0``; 0.7 with ``[material] damping``, whose
+dissipation is first order in dt); ``method="rk4"`` is the classical fourth-order
 Runge–Kutta method (four evaluations per step, stable to 2.8), kept as an independent check.  The
 accelerations and the string tension come from one saddle-point system per evaluation (mass
 matrix, string constraint); positions and velocities are put back on the constraint after each
 step.  Kelvin–Voigt damping is implicit (backward Euler inside the Verlet velocity update),
 because ζ ∝ ω makes the chain's highest modes strongly over-damped and an explicit step would
 have to be ~20 times shorter.  Dissipated energy is integrated along, so the energy balance at
-exit closes to the integration error (KL, defaults: 3e-4).  The arrow's exit is found by linear
+exit closes to the integration error: KL 1.1e-4 at the defaults; over 195 random designs
+(``tests/fuzz_designs.py``, a third of them with each optional effect) at most 2.6e-4 lossless
+and 2.8e-4 with friction (at the former cfl = 1.6: 6.8e-4 and 6.7e-4).  The arrow's exit is found by linear
 interpolation of its contact force between steps, the state there by cubic Hermite interpolation.
 Several shots with the same ``n`` are integrated together as one vectorised batch
 (:func:`shoot_many`), which is what makes sweeps fast (KL: ~35 ms for one shot, ~3 ms per shot in
-a batch of 64 on one core).
+a batch of 64 on one core, at the former cfl = 1.6; the smaller default step takes ~1.6 times
+as long).
 
 Defaults: ``n = 16`` bars per limb (KL arrow speed −0.15 % from n → ∞, O(n⁻²)).  The model is
 checked in the chapter and the tests against its own statics (identical by construction), energy
