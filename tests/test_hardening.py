@@ -267,9 +267,10 @@ class _Serial:
     {"material": {"damping": 0.05}},
     {"material": {"hysteresis": 0.2}, "string": {"EA": 6000 * u.LBF}},
 ])
-def test_default_time_step_closes_the_energy_balance(changes):
-    m = detailed.simulate(KL.replace(**changes), record=False)
-    assert abs(m.energy_error) < 3e-4
+def test_time_step_closes_the_energy_balance(changes):
+    bow = KL.replace(**changes)
+    assert abs(detailed.simulate(bow, record=False).energy_error) < 4e-4
+    assert abs(detailed.simulate(bow, cfl="accurate", record=False).energy_error) < 1.5e-4
 
 
 # --- 9. messages -------------------------------------------------------------------------------

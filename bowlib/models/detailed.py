@@ -48,22 +48,22 @@ Numerics
 --------
 The default time integrator is velocity Verlet (second order, one force evaluation per step;
 stable for ``omega·dt < 2``) with a fixed step ``dt = cfl/omega_max`` from the chain's highest
-natural frequency at full draw (``cfl = 1.0``; 0.7 with ``[material] damping``, whose
-dissipation is first order in dt); ``method="rk4"`` is the classical fourth-order
+natural frequency at full draw (``cfl = 1.6``; ``cfl="accurate"``: 1.0, and 0.7 with
+``[material] damping``, whose dissipation is first order in dt); ``method="rk4"`` is the classical fourth-order
 Runge–Kutta method (four evaluations per step, stable to 2.8), kept as an independent check.  The
 accelerations and the string tension come from one saddle-point system per evaluation (mass
 matrix, string constraint); positions and velocities are put back on the constraint after each
 step.  Kelvin–Voigt damping is implicit (backward Euler inside the Verlet velocity update),
 because ζ ∝ ω makes the chain's highest modes strongly over-damped and an explicit step would
 have to be ~20 times shorter.  Dissipated energy is integrated along, so the energy balance at
-exit closes to the integration error: KL 1.1e-4 at the defaults; over 195 random designs
-(``tests/fuzz_designs.py``, a third of them with each optional effect) at most 2.6e-4 lossless
-and 2.8e-4 with friction (at the former cfl = 1.6: 6.8e-4 and 6.7e-4).  The arrow's exit is found by linear
+exit closes to the integration error: KL 2.9e-4 at the default step (1.1e-4 with
+``cfl="accurate"``); over 195 random designs (``tests/fuzz_designs.py``, a third of them with
+each optional effect) at most 6.8e-4 lossless and 6.7e-4 with friction (``"accurate"``: 2.6e-4
+and 2.8e-4).  The arrow's exit is found by linear
 interpolation of its contact force between steps, the state there by cubic Hermite interpolation.
 Several shots with the same ``n`` are integrated together as one vectorised batch
 (:func:`shoot_many`), which is what makes sweeps fast (KL: ~35 ms for one shot, ~3 ms per shot in
-a batch of 64 on one core, at the former cfl = 1.6; the smaller default step takes ~1.6 times
-as long).
+a batch of 64 on one core; ``cfl="accurate"`` takes ~1.6 times as long).
 
 Defaults: ``n = 16`` bars per limb (KL arrow speed −0.15 % from n → ∞, O(n⁻²)).  The model is
 checked in the chapter and the tests against its own statics (identical by construction), energy
@@ -96,8 +96,12 @@ __all__ = ["DEFAULT_N", "DEFAULT_CFL", "DEFAULT_METHOD", "METHODS", "DynamicsErr
 
 DEFAULT_N = 16        # bars per limb (KL arrow speed within 0.2 % of n -> inf; see the chapter)
 DEFAULT_METHOD = "verlet"
-DEFAULT_CFL = {"verlet": 1.0, "rk4": 2.2}   # dt = cfl / omega_max, below the stability limits
-DAMPED_CFL = 0.7      # Verlet with [material] damping (its dissipation is first order in dt)
+DEFAULT_CFL = {"verlet": 1.6, "rk4": 2.2}   # dt = cfl / omega_max, below the stability limits
+# The energy balance at exit closes to ~(cfl/1.6)^2 x 7e-4 at worst (Verlet, second order; 195
+# random designs at 1.6: at most 6.8e-4 lossless, 6.7e-4 with friction; at 1.0: 2.6e-4 and
+# 2.8e-4 with 0.7 for damped shots).  ACCURATE_CFL gives <= 3e-4 at 1.6 times the cost.
+ACCURATE_CFL = {"verlet": 1.0, "rk4": 2.2}
+DAMPED_CFL = 0.7      # with ACCURATE_CFL: Verlet with [material] damping (first order in dt)
 CURVE_POINTS = 17     # draw positions of the static curve computed for each design
 MAX_STEPS = 20000     # at least this many steps are allowed, and 8 shot durations (below)
 MAX_TOTAL_STEPS = 2_000_000  # a shot that would need more is refused before it starts
@@ -847,9 +851,12 @@ def _dt(p: _Problem, cfl: float | None, dt: float | None, method: str) -> float:
         _check_steps(p, float(dt))
         return float(dt)
     limit = _CFL_LIMIT[method]
-    if cfl is None:
-        cfl = DAMPED_CFL if (method == "verlet" and p.beta > 0) else DEFAULT_CFL[method]
-    if not (math.isfinite(cfl) and 0 < cfl <= limit):
+    if cfl == "accurate":
+        cfl = DAMPED_CFL if (method == "verlet" and p.beta > 0) else ACCURATE_CFL[method]
+    elif cfl is None:
+        cfl = DEFAULT_CFL[method]
+    if isinstance(cfl, bool) or not isinstance(cfl, (int, float)) or not (
+            math.isfinite(cfl) and 0 < cfl <= limit):
         raise ValueError(f"cfl: must be in (0, {limit}] (the stability limit of {method}), "
                          f"got {cfl!r}")
     # stability of the fastest mode, and at least ~100 steps over the shot
@@ -892,9 +899,10 @@ def simulate(bow: Bow, arrow_mass: float | None = None, n: int = DEFAULT_N,
         Bars per limb (the Hencky chain of :func:`bowlib.statics.discretise`).
     dt : float, optional
         Time step [s]; default ``cfl / omega_max`` (the chain's highest natural frequency).
-    cfl : float, optional
+    cfl : float or "accurate", optional
         omega_max * dt; default :data:`DEFAULT_CFL` of the method (Verlet is stable up to 2,
-        RK4 up to 2.8).
+        RK4 up to 2.8); ``"accurate"``: :data:`ACCURATE_CFL` (:data:`DAMPED_CFL` with
+        damping), an energy balance within ~3e-4 at 1.6 times the cost.
     method : {"verlet", "rk4"}
         Time integrator: velocity Verlet (second order, one force evaluation per step; the
         default) or classical Runge–Kutta (fourth order, four evaluations per step).
