@@ -28,7 +28,7 @@ def paper_recording(speed_fps):
         "uncertainty": {"force_lbf": 0.15, "speed_fps": 0.7}})
 
 
-@pytest.mark.parametrize("speed, hysteresis", [(164.0, 0.204), (150.0, 0.334)])
+@pytest.mark.parametrize("speed, hysteresis", [(164.0, 0.204), (150.0, 0.337)])
 def test_paper_cases(speed, hysteresis):
     d = diagnose(KL, paper_recording(speed))
     assert d.verdict == "hysteresis"

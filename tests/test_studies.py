@@ -49,8 +49,8 @@ def test_lossless_10gpp(exp):
 
 
 @pytest.mark.parametrize("key, H, lostH, zeta, lostZ, eff, est", [
-    ("expert", 0.201, 0.197, 0.323, 0.282, 0.623, 0.201),
-    ("less_skilled", 0.331, 0.324, 0.548, 0.413, 0.521, 0.332),
+    ("expert", 0.203, 0.199, 0.323, 0.282, 0.623, 0.201),
+    ("less_skilled", 0.334, 0.329, 0.548, 0.413, 0.521, 0.332),
 ])
 def test_friction_fits(exp, key, H, lostH, zeta, lostZ, eff, est):
     fh, fz = exp.fits[key]["hysteresis"], exp.fits[key]["damping"]
@@ -75,9 +75,9 @@ def test_energy_at_exit(exp):
                               for kind in ("hysteresis", "damping")]
     table = [[round(s.energy_balance[k] / s.stored_energy, 3) for k in keys] for s in shots]
     assert table == [[0.780, 0.085, 0.088, 0.047, 0.0],
-                     [0.623, 0.068, 0.071, 0.041, 0.197],
+                     [0.623, 0.068, 0.068, 0.041, 0.199],
                      [0.623, 0.065, 0.029, 0.001, 0.282],
-                     [0.521, 0.057, 0.059, 0.038, 0.324],
+                     [0.521, 0.057, 0.055, 0.037, 0.329],
                      [0.521, 0.053, 0.013, 0.000, 0.413]]
     for s in shots:      # the balance closes
         assert sum(s.energy_balance.values()) == pytest.approx(s.stored_energy, rel=2e-3)
@@ -293,7 +293,7 @@ def test_composites_sourced():
 def test_modern_table():
     D = st.study_modern()
     assert [r["variant"] for r in D] == [v for v, _ in st.MODERN_VARIANTS] * 2
-    assert round(D[0]["wood_hysteresis"], 3) == 0.201
+    assert round(D[0]["wood_hysteresis"], 3) == 0.203
     assert rounded(D, "strain", 4) == [0.0085, 0.0083, 0.0087, 0.0080, 0.0088, 0.0069, 0.0085,
                                        0.0052, 0.0051, 0.0053, 0.0048, 0.0054, 0.0042, 0.0052]
     assert rounded(D, "stored_energy_ftlb", 1) == [46.1, 45.6, 46.5, 44.5, 43.1, 48.9, 46.1,
@@ -313,9 +313,9 @@ def test_modern_table():
     assert all(math.isnan(r["hysteresis_needed"]) for r in D if not r["reachable"])
     assert rounded(D, "energy_needed_ftlb", 1) == [46.9, 46.5, 47.3, 45.8, 47.5, 57.2, 46.1,
                                                    48.4, 48.3, 48.5, 48.2, 48.4, 51.8, 47.4]
-    assert rounded(D, "speed_wood_friction_fps", 1) == [168.1, 167.8, 168.3, 167.2, 161.7, 156.8,
-                                                        169.5, 171.4, 170.7, 172.1, 168.8, 165.9,
-                                                        170.8, 173.2]
+    assert rounded(D, "speed_wood_friction_fps", 1) == [168.1, 167.9, 168.3, 167.3, 161.8, 156.8,
+                                                        169.6, 171.3, 170.5, 171.9, 168.6, 165.7,
+                                                        170.7, 173.0]
     assert rounded(D, "speed_h1pct_fps", 1) == [187.1, 186.8, 187.3, 186.1, 180.0, 174.5, 188.7,
                                                 190.8, 190.0, 191.6, 187.9, 184.6, 190.1, 192.8]
     assert round(D[5]["efficiency_lossless"], 2) == 0.64

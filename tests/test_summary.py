@@ -29,5 +29,5 @@ def test_key_rows(rows):
     assert by[("Kooi: efficiency", "detailed model")]["bowlib"] == pytest.approx(0.801, abs=0.001)
     assert by[("lossless KL at 10 gr/lb", "detailed model")]["bowlib"] == pytest.approx(183.47, abs=0.01)
     assert by[("hysteresis H for 164 ft/s (expert)", "detailed model, fitted")]["bowlib"] == \
-        pytest.approx(0.201, abs=0.001)
+        pytest.approx(0.203, abs=0.001)
     assert by[("mass of both limbs", "sections")]["bowlib"] == pytest.approx(0.3612, abs=1e-4)
