@@ -181,7 +181,9 @@ def test_models_on_random_designs(name, p):
         warnings.simplefilter("error")
         s1, why = _shoot(mod, bow, bow.arrow.mass)
         if name in LEVER:
-            unmodelled = [k for k in ("hysteresis", "damping", "set_in") if k in p["options"]]
+            unmodelled = [k for k, v in (("hysteresis", bow.material.hysteresis),
+                                         ("damping", bow.material.damping),
+                                         ("set_in", bow.limb.set)) if v != 0.0]
             if unmodelled:
                 # friction and set are refused, never silently ignored
                 assert s1 is None and any(k in why for k in unmodelled), why

@@ -104,9 +104,10 @@ def _bisect(ts: list, t: float) -> int:
 
 
 def integrate(fun, t0: float, y0, t_max: float, rtol: float, atol, first_step: float,
-              event=None, direction: float = -1.0) -> Solution:
+              event=None, direction: float = -1.0, reject_outside: bool = False) -> Solution:
     """Integrate ``y' = fun(t, y)`` (lists of floats) from ``t0`` until ``event(t, y)`` crosses
-    zero in ``direction`` (terminal) or ``t_max``.
+    zero in ``direction`` (terminal) or ``t_max``.  With ``reject_outside``, a step whose stage
+    raises ValueError (outside ``fun``'s domain) is rejected and retried shorter.
 
     Raises
     ------
@@ -131,11 +132,19 @@ def integrate(fun, t0: float, y0, t_max: float, rtol: float, atol, first_step: f
                 raise RuntimeError("step size too small")
             h = min(h_abs, t_max - t)
             K = [f]
-            for s in range(1, _NS):
-                yy = [y[i] + h * sum(a * K[j][i] for j, a in _AS[s]) for i in range(n)]
-                K.append(list(fun(t + _C[s] * h, yy)))
-            y_new = [y[i] + h * sum(b * K[j][i] for j, b in _BS) for i in range(n)]
-            f_new = list(fun(t + h, y_new))
+            try:
+                for s in range(1, _NS):
+                    yy = [y[i] + h * sum(a * K[j][i] for j, a in _AS[s]) for i in range(n)]
+                    K.append(list(fun(t + _C[s] * h, yy)))
+                y_new = [y[i] + h * sum(b * K[j][i] for j, b in _BS) for i in range(n)]
+                f_new = list(fun(t + h, y_new))
+            except ValueError:
+                if not reject_outside:
+                    raise
+                # a stage left the domain of ``fun``: a shorter step
+                h_abs = 0.25 * h
+                rejected = True
+                continue
             nfev += _NS
             K.append(f_new)
             e5 = e3 = 0.0

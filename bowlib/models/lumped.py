@@ -803,8 +803,24 @@ def simulate(lb: LumpedBow, arrow_mass: float, string_mass: float, centre_mass: 
             found = sol.status == 1 and len(sol.t_events[0]) > 0
             message, steps, nfev = sol.message, len(sol.t) - 1, sol.nfev
         else:
-            sol = _dop853.integrate(mo.rhs, 0.0, mo.y0(), t_max, rtol, atol * scale,
-                                    0.05 * t_scale, event=mo.arrow_force, direction=-1.0)
+            try:
+                sol = _dop853.integrate(mo.rhs, 0.0, mo.y0(), t_max, rtol, atol * scale,
+                                        0.05 * t_scale, event=mo.arrow_force, direction=-1.0)
+            except (ValueError, RuntimeError):
+                if not mo.lever:
+                    raise
+                # Hickman's lever: a light arrow is still pushed when the string straightens
+                # at brace, where the lever comes to rest (dA/dx = 0) and the geometry ends;
+                # the arrow leaves there.  Exit where the push ends or at the brace height.
+                x_stop = lb.brace + 1e-9 * (lb.draw - lb.brace)
+                f_scale = lb.draw_weight / (lb.draw - lb.brace)
+
+                def exit_event(t, y):
+                    return min(mo.arrow_force(t, y), (y[0] - x_stop) * f_scale)
+
+                sol = _dop853.integrate(mo.rhs, 0.0, mo.y0(), t_max, rtol, atol * scale,
+                                        0.05 * t_scale, event=exit_event, direction=-1.0,
+                                        reject_outside=True)
             found = sol.t_event is not None
             message, steps, nfev = "no exit event", len(sol.t) - 1, sol.nfev
     except (ValueError, RuntimeError) as exc:
