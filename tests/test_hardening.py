@@ -486,3 +486,22 @@ def test_letdown_far_beyond_full_draw_named_as_letdown(tmp_path, capsys):
     rc, out, err = run(capsys, "diagnose", "kl", r)
     line = one_error_line(err)
     assert rc == 2 and "let_down.draw_in: 100 in is far beyond" in line
+
+
+def test_hickman_light_arrow_leaves_at_brace():
+    """A light arrow still pushed when the string straightens: the lever comes to rest at brace
+    and the arrow leaves there (the integrator used to step out of the geometry and refuse)."""
+    from fuzz_designs import make_bow
+    p = {"length_in": 54.0, "handle_frac": 0.125, "brace_in": 5.0, "draw_in": 25.29,
+         "width_root_in": 1.0, "width_tip_frac": 0.5, "thickness_in": 0.5,
+         "thickness_tip_frac": 1.0, "E_Mpsi": 2.0, "density_lb_ft3": 30.0, "string_gr": 40.0,
+         "gpp": 7.0, "hysteresis": 0.25, "damping": 0.0625, "EA_lbf": 2000.0, "set_in": 0.0,
+         "tip_mass_gr": 0.0, "centre_mass_gr": 0.0, "options": ()}
+    bow = make_bow(p)
+    speeds = []
+    for f in (0.8, 1.0, 1.5):
+        s = hickman.shoot(bow, f * bow.arrow.mass)
+        assert s.arrow_position[-1] == pytest.approx(bow.brace, abs=1e-6 * u.IN)
+        assert sum(s.energy_balance.values()) == pytest.approx(s.stored_energy, rel=1e-6)
+        speeds.append(s.arrow_speed)
+    assert speeds[0] > speeds[1] > speeds[2]
