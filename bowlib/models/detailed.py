@@ -52,18 +52,22 @@ Numerics
 --------
 The default time integrator is velocity Verlet (second order, one force evaluation per step;
 stable for ``omega·dt < 2``) with a fixed step ``dt = cfl/omega_max`` from the chain's highest
-natural frequency at full draw (``cfl = 1.6``); ``method="rk4"`` is the classical fourth-order
+natural frequency at full draw (``cfl = 1.6``; ``cfl="accurate"``: 1.0, and 0.7 with
+``[material] damping``, whose dissipation is first order in dt); ``method="rk4"`` is the classical fourth-order
 Runge–Kutta method (four evaluations per step, stable to 2.8), kept as an independent check.  The
 accelerations and the string tension come from one saddle-point system per evaluation (mass
 matrix, string constraint); positions and velocities are put back on the constraint after each
 step.  Kelvin–Voigt damping is implicit (backward Euler inside the Verlet velocity update),
 because ζ ∝ ω makes the chain's highest modes strongly over-damped and an explicit step would
 have to be ~20 times shorter.  Dissipated energy is integrated along, so the energy balance at
-exit closes to the integration error (KL, defaults: 3e-4).  The arrow's exit is found by linear
+exit closes to the integration error: KL 2.9e-4 at the default step (1.1e-4 with
+``cfl="accurate"``); over 195 random designs (``tests/fuzz_designs.py``, a third of them with
+each optional effect) at most 6.8e-4 lossless and 6.7e-4 with friction (``"accurate"``: 2.6e-4
+and 2.8e-4).  The arrow's exit is found by linear
 interpolation of its contact force between steps, the state there by cubic Hermite interpolation.
 Several shots with the same ``n`` are integrated together as one vectorised batch
 (:func:`shoot_many`), which is what makes sweeps fast (KL: ~35 ms for one shot, ~3 ms per shot in
-a batch of 64 on one core).
+a batch of 64 on one core; ``cfl="accurate"`` takes ~1.6 times as long).
 
 Defaults: ``n = 16`` bars per limb (KL arrow speed −0.15 % from n → ∞, O(n⁻²)).  The model is
 checked in the chapter and the tests against its own statics (identical by construction), energy
@@ -87,7 +91,7 @@ from typing import Sequence
 import numpy as np
 
 from .. import units as u
-from ..bow import Bow, BowFileError
+from ..bow import Bow, BowFileError, _effective_EA, check_arrow_mass
 from ..shot import Shot
 from ..statics import DrawCurve, draw_curve
 
@@ -101,8 +105,15 @@ __all__ = ["DEFAULT_N", "DEFAULT_CFL", "DEFAULT_METHOD", "METHODS", "DynamicsErr
 DEFAULT_N = 16        # bars per limb (KL arrow speed within 0.2 % of n -> inf; see the chapter)
 DEFAULT_METHOD = "verlet"
 DEFAULT_CFL = {"verlet": 1.6, "rk4": 2.2}   # dt = cfl / omega_max, below the stability limits
+# The energy balance at exit closes to ~(cfl/1.6)^2 x 7e-4 at worst (Verlet, second order; 195
+# random designs at 1.6: at most 6.8e-4 lossless, 6.7e-4 with friction; at 1.0: 2.6e-4 and
+# 2.8e-4 with 0.7 for damped shots).  ACCURATE_CFL gives <= 3e-4 at 1.6 times the cost.
+ACCURATE_CFL = {"verlet": 1.0, "rk4": 2.2}
+DAMPED_CFL = 0.7      # with ACCURATE_CFL: Verlet with [material] damping (first order in dt)
 CURVE_POINTS = 17     # draw positions of the static curve computed for each design
 MAX_STEPS = 20000     # at least this many steps are allowed, and 8 shot durations (below)
+MAX_TOTAL_STEPS = 2_000_000  # a shot that would need more is refused before it starts
+MAX_N = 128           # bars per limb (n = 16 is within 0.2 % of n -> inf)
 LATE = 8.0            # a shot that lasts LATE times its rough duration (t_scale, ~4 times the
                       # KL's real one) is refused: never a hang
 
@@ -181,19 +192,24 @@ def first_mode(bow: Bow, n: int = DEFAULT_N) -> float:
     """First natural frequency [rad/s] of the unbraced limb, clamped at the handle (small
     vibrations about the unstrung shape; the chain of ``n`` bars, tip mass included, no string).
     The Kelvin–Voigt ``[material] damping`` is the damping ratio of this mode."""
-    from scipy.linalg import eigh
+    from scipy.linalg import eigh, LinAlgError
     from ..statics import discretise
     chain = discretise(bow, n)
     kb = chain.k / (1.0 + hysteresis_factor(bow.material.hysteresis))
     M = _limb_mass_matrix(chain.theta0(), chain.h, _mass_outboard(chain.node_mass[1:]))
-    w2 = eigh(_hessian(kb), M, eigvals_only=True, subset_by_index=[0, 0])[0]
+    try:
+        w2 = eigh(_hessian(kb), M, eigvals_only=True, subset_by_index=[0, 0])[0]
+    except (LinAlgError, ValueError):
+        w2 = float("nan")
+    if not (math.isfinite(w2) and w2 > 0):
+        raise DynamicsError("[material] damping: the limb's first vibration mode cannot be "
+                            "computed (check density_lb_ft3, E_psi and the limb's dimensions)")
     return float(math.sqrt(w2))
 
 
 def _problem(bow: Bow, arrow_mass: float, n: int, curve: DrawCurve | None = None) -> _Problem:
-    from scipy.linalg import eigh
-    if not (math.isfinite(arrow_mass) and arrow_mass > 0):
-        raise BowFileError(f"[arrow] mass_gr: must be positive, got {arrow_mass / u.GR:g} gr")
+    from scipy.linalg import eigh, LinAlgError
+    arrow_mass = check_arrow_mass(arrow_mass)
     if curve is None:
         curve = draw_curve(bow, n=n, points=CURVE_POINTS)
     chain = curve.chain
@@ -208,7 +224,7 @@ def _problem(bow: Bow, arrow_mass: float, n: int, curve: DrawCurve | None = None
     h2S = chain.h ** 2 * S[np.maximum.outer(idx, idx)]
     m_centre = 0.5 * bow.string.centre_mass
     Mcc = 0.5 * arrow_mass + m_centre + mh / 3.0
-    EA = bow.string.EA
+    EA = _effective_EA(bow.string.EA)
     l0 = 0.5 * curve.string_rest_length
     theta_full = curve.theta[-1]
     q0 = np.append(theta_full, bow.draw)
@@ -222,8 +238,16 @@ def _problem(bow: Bow, arrow_mass: float, n: int, curve: DrawCurve | None = None
     draw_loss = 2.0 * c_h / (1.0 + c_h) * (U_full_k - U_brace_k)
     # highest natural frequency: the chain at full draw (string share at the tip) ...
     Mfull = h2S * np.cos(theta_full[:, None] - theta_full[None, :])
-    w2 = eigh(_hessian(kb), Mfull, eigvals_only=True, subset_by_index=[n - 1, n - 1])[0]
+    try:
+        w2 = eigh(_hessian(kb), Mfull, eigvals_only=True, subset_by_index=[n - 1, n - 1])[0]
+    except (LinAlgError, ValueError):
+        raise DynamicsError("[material] density_lb_ft3: the limb's vibration modes cannot be "
+                            "computed (its mass and stiffness are too far apart; check "
+                            "density_lb_ft3, E_psi and the limb's dimensions)") from None
     omega = math.sqrt(max(w2, 0.0))
+    if not (math.isfinite(omega) and omega > 0):
+        raise DynamicsError("[material] density_lb_ft3: the limb has no finite vibration "
+                            "frequency (check density_lb_ft3, E_psi and the limb's dimensions)")
     # ... and the string stretching between the tip and the centre
     if not math.isinf(EA):
         m_t = node_m[-1] + mh / 3.0
@@ -396,8 +420,15 @@ def _moments(b: _Batch, th: np.ndarray, w: np.ndarray):
         return mom, b.zeros
     dd = w.copy()
     dd[:, 1:] -= w[:, :-1]
-    fric = (b.c_h * b.sigma)[:, None] * mom
-    return mom + fric, (fric * dd).sum(axis=1)
+    # the friction acts only while the limb moves the way it last turned (sigma): inside the
+    # dead band, where the strain energy has begun to move back, it rests (the moment lies
+    # between the loading and unloading branches, as for a sticking joint), so that it never
+    # does work on the limb (a friction that pushed would feed the limb's vibration on an
+    # elastic string and throw a heavy arrow off)
+    rate = (mom * dd).sum(axis=1)                   # dU/dt of the backbone
+    active = np.where(rate * b.sigma > 0.0, b.c_h * b.sigma, 0.0)
+    fric = active[:, None] * mom
+    return mom + fric, active * rate
 
 
 def _solve(A: np.ndarray, r: np.ndarray) -> np.ndarray:
@@ -741,7 +772,12 @@ def _problems(bows: Sequence[Bow], arrow_masses: Sequence[float | None], n: int,
     for bow, m in zip(bows, arrow_masses):
         key = id(bow)
         if key not in curves:
-            curves[key] = draw_curve(bow, n=n, points=CURVE_POINTS)
+            try:
+                curves[key] = draw_curve(bow, n=n, points=CURVE_POINTS)
+            except BowFileError as exc:
+                curves[key] = exc
+        if isinstance(curves[key], Exception):
+            raise curves[key]
         prob = _problem(bow, bow.arrow.mass if m is None else float(m), n, curves[key])
         _check_static(prob)
         probs.append(prob)
@@ -861,14 +897,31 @@ def _dt(p: _Problem, cfl: float | None, dt: float | None, method: str) -> float:
             raise ValueError(f"dt: {dt:g} s is beyond the stability limit of {method} for this "
                              f"chain ({_CFL_LIMIT[method] / p.omega_max:.3g} s: its fastest mode "
                              f"has omega = {p.omega_max:.4g} rad/s)")
+        _check_steps(p, float(dt))
         return float(dt)
     limit = _CFL_LIMIT[method]
-    cfl = DEFAULT_CFL[method] if cfl is None else cfl
-    if not (math.isfinite(cfl) and 0 < cfl <= limit):
+    if cfl == "accurate":
+        cfl = DAMPED_CFL if (method == "verlet" and p.beta > 0) else ACCURATE_CFL[method]
+    elif cfl is None:
+        cfl = DEFAULT_CFL[method]
+    if isinstance(cfl, bool) or not isinstance(cfl, (int, float)) or not (
+            math.isfinite(cfl) and 0 < cfl <= limit):
         raise ValueError(f"cfl: must be in (0, {limit}] (the stability limit of {method}), "
                          f"got {cfl!r}")
     # stability of the fastest mode, and at least ~100 steps over the shot
-    return min(cfl / p.omega_max, p.t_scale / 100.0)
+    step = min(cfl / p.omega_max, p.t_scale / 100.0)
+    _check_steps(p, step)
+    return step
+
+
+def _check_steps(p: _Problem, step: float) -> None:
+    if LATE * p.t_scale / step > MAX_TOTAL_STEPS:
+        raise DynamicsError(
+            f"n: the shot would need more than {MAX_TOTAL_STEPS} time steps (the chain's "
+            f"fastest mode, omega = {p.omega_max:.4g} rad/s with n = {p.n}, is very fast "
+            f"against the shot's {1e3 * p.t_scale:.3g} ms); use fewer bars, or check the "
+            f"limb's mass ([material] density_lb_ft3, [limb] tip_mass_gr), [string] EA_lbf "
+            f"and the arrow ({p.arrow_mass / u.GR:g} gr)")
 
 
 STRING_MODELS = ("flexible", "straight")
@@ -971,8 +1024,12 @@ def _flex_result(p: _Problem, raw, dt: float, record: bool, m: int) -> Motion:
 
 
 def _check_n(n: int) -> int:
-    if isinstance(n, bool) or int(n) != n or n < 2:
+    if (isinstance(n, bool) or not isinstance(n, (int, float, np.integer, np.floating))
+            or not math.isfinite(n) or int(n) != n or n < 2):
         raise ValueError(f"n: need an integer number of bars >= 2, got {n!r}")
+    if n > MAX_N:
+        raise ValueError(f"n: at most {MAX_N} bars per limb in the detailed model, got {n} "
+                         f"(the default {DEFAULT_N} is within 0.2 % of n -> inf)")
     return int(n)
 
 
@@ -991,9 +1048,10 @@ def simulate(bow: Bow, arrow_mass: float | None = None, n: int = DEFAULT_N,
         Bars per limb (the Hencky chain of :func:`bowlib.statics.discretise`).
     dt : float, optional
         Time step [s]; default ``cfl / omega_max`` (the chain's highest natural frequency).
-    cfl : float, optional
+    cfl : float or "accurate", optional
         omega_max * dt; default :data:`DEFAULT_CFL` of the method (Verlet is stable up to 2,
-        RK4 up to 2.8).
+        RK4 up to 2.8); ``"accurate"``: :data:`ACCURATE_CFL` (:data:`DAMPED_CFL` with
+        damping), an energy balance within ~3e-4 at 1.6 times the cost.
     method : {"verlet", "rk4"}
         Time integrator: velocity Verlet (second order, one force evaluation per step; the
         default) or classical Runge–Kutta (fourth order, four evaluations per step).
@@ -1079,36 +1137,53 @@ def shoot_many(bows: Bow | Sequence[Bow], arrow_masses: Sequence[float | None] |
         raise ValueError(f"shoot_many: {len(bows)} bows but {len(arrow_masses)} arrow masses")
     if errors not in ("raise", "return"):
         raise ValueError(f"errors: 'raise' or 'return', got {errors!r}")
-    models = [_string_model(b, string_model) for b in bows]
-    probs = _problems(bows, arrow_masses, n)
+    failed: dict = {}
+    if errors == "raise":
+        probs = _problems(bows, arrow_masses, n)
+        models = [_string_model(b, string_model) for b in bows]
+        slots = list(range(len(probs)))
+    else:
+        # a design that cannot be set up (statics, arrow) is recorded and the rest go on
+        probs, models, slots, curves = [], [], [], {}
+        for k, (bow, m) in enumerate(zip(bows, arrow_masses)):
+            try:
+                p = _problems([bow], [m], n, curves)[0]
+                models.append(_string_model(bow, string_model))
+            except (BowFileError, ValueError) as exc:
+                failed[k] = exc if isinstance(exc, DynamicsError) else DynamicsError(str(exc))
+                continue
+            probs.append(p)
+            slots.append(k)
+    out: list = [None] * len(bows)
+    for k, exc in failed.items():
+        out[k] = exc
     flex = [mod == "flexible" and p.mh > 0 for mod, p in zip(models, probs)]
-    out: list = [None] * len(probs)
-    straight = [i for i, f in enumerate(flex) if not f]
+    straight = [j for j, f in enumerate(flex) if not f]
     if straight:
-        sp = [probs[i] for i in straight]
+        sp = [probs[j] for j in straight]
         steps = np.array([_dt(p, cfl, None, method) for p in sp])
         raws = _integrate(sp, steps, record, method)
-        for i, p, raw, step in zip(straight, sp, raws, steps):
+        for j, p, raw, step in zip(straight, sp, raws, steps):
             try:
-                out[i] = _result(p, raw, step, record).shot
+                out[slots[j]] = _result(p, raw, step, record).shot
             except DynamicsError as exc:
                 if errors == "raise":
                     raise
-                out[i] = exc
-    bent = [i for i, f in enumerate(flex) if f]
+                out[slots[j]] = exc
+    bent = [j for j, f in enumerate(flex) if f]
     if bent:
         from .flexible import integrate as flex_integrate
         m = _check_segments(segments)
-        fp = [probs[i] for i in bent]
+        fp = [probs[j] for j in bent]
         steps = np.array([_flex_dt(p, m, cfl, None, method) for p in fp])
         raws = flex_integrate(fp, steps, m, record, recontact)
-        for i, p, raw, step in zip(bent, fp, raws, steps):
+        for j, p, raw, step in zip(bent, fp, raws, steps):
             try:
-                out[i] = _flex_result(p, raw, step, record, m).shot
+                out[slots[j]] = _flex_result(p, raw, step, record, m).shot
             except DynamicsError as exc:
                 if errors == "raise":
                     raise
-                out[i] = exc
+                out[slots[j]] = exc
     return out
 
 

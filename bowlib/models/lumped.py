@@ -62,11 +62,23 @@ class ModelError(BowFileError):
 
 def arrow_mass_of(bow, arrow_mass: float | None) -> float:
     """The arrow mass of a shot [kg]: ``arrow_mass``, or the bow's arrow; refused unless
-    positive and finite."""
+    positive, finite and at most :data:`bowlib.bow.MAX_ARROW_MASS`."""
+    from ..bow import check_arrow_mass
     m = bow.arrow.mass if arrow_mass is None else arrow_mass
-    if not (isinstance(m, (int, float)) and math.isfinite(m) and m > 0):
-        raise ModelError(f"arrow_mass: must be positive, got {m!r} kg")
-    return float(m)
+    try:
+        return check_arrow_mass(m, "[arrow] mass_gr" if arrow_mass is None else "arrow_mass")
+    except BowFileError as exc:
+        raise ModelError(str(exc)) from None
+
+
+def refuse_friction(bow, model: str) -> None:
+    """The lever models have no internal friction: a bow file with ``[material] hysteresis``
+    or ``damping`` is refused (as ``set_in`` is), never silently shot lossless."""
+    for key in ("hysteresis", "damping"):
+        if getattr(bow.material, key) != 0.0:
+            raise ModelError(f"[material] {key}: {model} has no internal friction of the limb "
+                             f"(it would shoot this bow as if {key} were 0); use the detailed "
+                             f"model (--model detailed), or remove the key")
 
 
 @dataclass(frozen=True)
@@ -791,8 +803,24 @@ def simulate(lb: LumpedBow, arrow_mass: float, string_mass: float, centre_mass: 
             found = sol.status == 1 and len(sol.t_events[0]) > 0
             message, steps, nfev = sol.message, len(sol.t) - 1, sol.nfev
         else:
-            sol = _dop853.integrate(mo.rhs, 0.0, mo.y0(), t_max, rtol, atol * scale,
-                                    0.05 * t_scale, event=mo.arrow_force, direction=-1.0)
+            try:
+                sol = _dop853.integrate(mo.rhs, 0.0, mo.y0(), t_max, rtol, atol * scale,
+                                        0.05 * t_scale, event=mo.arrow_force, direction=-1.0)
+            except (ValueError, RuntimeError):
+                if not mo.lever:
+                    raise
+                # Hickman's lever: a light arrow is still pushed when the string straightens
+                # at brace, where the lever comes to rest (dA/dx = 0) and the geometry ends;
+                # the arrow leaves there.  Exit where the push ends or at the brace height.
+                x_stop = lb.brace + 1e-9 * (lb.draw - lb.brace)
+                f_scale = lb.draw_weight / (lb.draw - lb.brace)
+
+                def exit_event(t, y):
+                    return min(mo.arrow_force(t, y), (y[0] - x_stop) * f_scale)
+
+                sol = _dop853.integrate(mo.rhs, 0.0, mo.y0(), t_max, rtol, atol * scale,
+                                        0.05 * t_scale, event=exit_event, direction=-1.0,
+                                        reject_outside=True)
             found = sol.t_event is not None
             message, steps, nfev = "no exit event", len(sol.t) - 1, sol.nfev
     except (ValueError, RuntimeError) as exc:
