@@ -925,7 +925,7 @@ def _check_steps(p: _Problem, step: float) -> None:
 
 
 STRING_MODELS = ("flexible", "straight")
-DEFAULT_STRING_MODEL = "straight"   # when neither the bow file nor the call names one
+DEFAULT_STRING_MODEL = "flexible"   # when neither the bow file nor the call names one
 
 
 def _string_model(bow: Bow, string_model: str | None) -> str:
