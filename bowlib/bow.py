@@ -395,7 +395,9 @@ def _nonfinite(value: float) -> str:
 
 
 def _short(value: Any, limit: int = 60) -> str:
-    """``repr(value)``, cut short for an error message."""
+    """``repr(value)``, cut short for an error message (a non-finite number in words)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return _nonfinite(value)
     try:
         text = repr(value)
     except (RecursionError, ValueError):

@@ -132,6 +132,8 @@ class Recording:
 
 
 def _short(value: Any, limit: int = 60) -> str:
+    if isinstance(value, float) and not math.isfinite(value):
+        return _nonfinite(value)
     try:
         text = repr(value)
     except (RecursionError, ValueError):
