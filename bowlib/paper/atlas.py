@@ -43,7 +43,7 @@ from ..sweep import sweep
 from .designs import TIP_THICKNESS_FRACTION, riser_thickness, trapezoid
 
 __all__ = ["Grid", "GRID", "SMALL_GRID", "FIXED", "ATLAS_FILE", "ATLAS_COMMAND", "design",
-           "compute", "load_atlas", "model_settings", "stale_settings", "Atlas", "main"]
+           "compute", "load_atlas", "model_settings", "RESULT_SETTINGS", "stale_settings", "Atlas", "main"]
 
 ATLAS_FILE = Path(__file__).resolve().parents[2] / "book" / "data" / "atlas.json"
 ATLAS_COMMAND = "nice python -m bowlib.paper.atlas --out book/data/atlas.json"
@@ -188,23 +188,38 @@ def _git_commit() -> str | None:
     return out.stdout.strip() + ("+changes" if dirty.stdout.strip() else "")
 
 
+# The settings that determine the atlas's numbers (module, constant): the detailed model's
+# bars, integrator, time step and string model, the flexible string's segments and its exit
+# and time-step rules, the static curve each shot is built on.  Caps on the input (MAX_N,
+# MAX_STEPS, MAX_TOTAL_STEPS, LATE, ...) refuse shots but do not change the result of one
+# that runs, so they are not recorded.
+RESULT_SETTINGS = (
+    ("detailed", "DEFAULT_N"), ("detailed", "DEFAULT_METHOD"), ("detailed", "DEFAULT_CFL"),
+    ("detailed", "DEFAULT_STRING_MODEL"), ("detailed", "CURVE_POINTS"),
+    ("detailed", "HYSTERESIS_PLAY"), ("detailed", "SLACK_SEPARATION"),
+    ("flexible", "DEFAULT_SEGMENTS"), ("flexible", "FREE_GAP"), ("flexible", "FREE_TIME"),
+    ("flexible", "TENSION_FACTOR"), ("flexible", "INEXT_EA_FACTOR"),
+    ("statics", "DEFAULT_N"), ("statics", "DEFAULT_POINTS"),
+)
+
+
 def model_settings(n: int | None = None) -> dict:
-    """What made the shots: the detailed model's settings (``n`` used and every module
-    constant: default bars, integrator, CFL numbers, ...), the string's defaults
-    (:class:`bowlib.bow.String`'s fields other than the mass) and bowlib's version."""
+    """What made the shots: the settings that determine the results (:data:`RESULT_SETTINGS`:
+    the detailed model's default bars, integrator, CFL numbers and string model, the flexible
+    string's default segments, the static curve's points, ...), ``n`` used, the string's
+    defaults (:class:`bowlib.bow.String`'s fields other than the mass) and bowlib's version."""
+    import importlib
+
     import bowlib
-    consts = {}
-    for k, v in vars(d).items():
-        if k.isupper() and not k.startswith("_") and isinstance(v, (int, float, str, tuple,
-                                                                    dict)):
-            try:
-                consts[k] = json.loads(json.dumps(_json_value(v)))
-            except (TypeError, ValueError):
-                pass                                  # e.g. a table of functions
+    groups: dict[str, dict] = {}
+    for mod, name in RESULT_SETTINGS:
+        m = importlib.import_module({"statics": "bowlib.statics"}.get(mod, f"bowlib.models.{mod}"))
+        groups.setdefault(mod, {})[name] = json.loads(json.dumps(_json_value(getattr(m, name))))
     string = {f.name: _json_value(f.default) for f in dataclasses.fields(String)
               if f.default is not dataclasses.MISSING}
     return {"model": "detailed", "n": d.DEFAULT_N if n is None else int(n),
-            "detailed": consts, "string_defaults": string,
+            "detailed": groups["detailed"], "flexible": groups["flexible"],
+            "statics": groups["statics"], "string_defaults": string,
             "bowlib_version": bowlib.__version__}
 
 
@@ -217,7 +232,7 @@ def stale_settings(atlas: dict) -> dict:
     for key in ("model", "n", "bowlib_version"):
         if rec.get(key) != now[key]:
             diff[key] = (rec.get(key), now[key])
-    for group in ("detailed", "string_defaults"):
+    for group in ("detailed", "flexible", "statics", "string_defaults"):
         a, b = rec.get(group, {}), now[group]
         for k in sorted(set(a) | set(b)):
             if a.get(k) != b.get(k):
