@@ -24,7 +24,11 @@ from bowlib.paper import atlas  # noqa: E402
 from bowlib.statics import draw_curve  # noqa: E402
 from bowlib.sweep import sweep  # noqa: E402
 
-KL = preset("kl")
+# Kooi's straight string (the bow file's [string] model), not the detailed model's default
+# flexible one: with it the light arrow is refused (the flexible string follows the slack
+# string and its recontacts and shoots it), which tests the sweep's error reports.  The
+# default string on the cluster is tested with the atlas's code (the last test).
+KL = preset("kl").replace(string=dict(model="straight"))
 DESIGNS = [KL, KL.replace(brace=7 * u.IN), KL.replace(length=66 * u.IN)]
 LIGHT = 40 * u.GR                                   # too light for the KL bow: the string goes
 ARROWS = [LIGHT, 385 * u.GR, 500 * u.GR]            # slack before it straightens
