@@ -12,6 +12,7 @@ import pytest
 
 from bowlib import units as u
 from bowlib.models import detailed as d
+from bowlib.models import flexible
 from bowlib.paper import atlas
 from bowlib.statics import draw_curve
 
@@ -51,6 +52,32 @@ def test_stale_settings_are_found(data):
     assert set(diff) == {"string_defaults.EA"}        # n is compared as recorded
     old["settings"]["model"] = "simple"
     assert "model" in atlas.stale_settings(old)
+    # the settings that change the results are recorded: the string model, the flexible
+    # string's segments, the integrator's step, the static curve under each shot
+    for group, key, was in (("detailed", "DEFAULT_STRING_MODEL", "straight"),
+                            ("flexible", "DEFAULT_SEGMENTS", 4),
+                            ("detailed", "DEFAULT_CFL", {"verlet": 1.0, "rk4": 2.2}),
+                            ("detailed", "CURVE_POINTS", 9)):
+        old = json.loads(json.dumps(data))
+        old["settings"][group][key] = was
+        assert atlas.stale_settings(old) == {f"{group}.{key}": (was, data["settings"][group][
+            key])}
+
+
+def test_only_settings_that_change_results_are_recorded(data, monkeypatch):
+    """Caps on the input (bars, steps) refuse shots but do not change one that runs: a change
+    of them does not make the file stale."""
+    rec = data["settings"]
+    assert rec["detailed"]["DEFAULT_STRING_MODEL"] == d.DEFAULT_STRING_MODEL == "flexible"
+    assert rec["flexible"]["DEFAULT_SEGMENTS"] == flexible.DEFAULT_SEGMENTS
+    assert {(g, k) for g in ("detailed", "flexible", "statics") for k in rec[g]} == set(
+        atlas.RESULT_SETTINGS)
+    for name in ("MAX_N", "MAX_STEPS", "MAX_TOTAL_STEPS", "LATE"):
+        assert name not in rec["detailed"]
+        monkeypatch.setattr(d, name, 2 * getattr(d, name))
+    assert atlas.stale_settings(data) == {}
+    monkeypatch.setattr(flexible, "DEFAULT_SEGMENTS", 2 * flexible.DEFAULT_SEGMENTS)
+    assert set(atlas.stale_settings(data)) == {"flexible.DEFAULT_SEGMENTS"}
 
 
 def test_arrays_complete(A, data):
@@ -64,13 +91,17 @@ def test_arrays_complete(A, data):
     assert np.allclose(A.limbs["draw_weight_lbf"], 40.0, atol=1e-3)
     ok = np.isfinite(A.efficiency)
     assert np.all((A.efficiency[ok] > 0.4) & (A.efficiency[ok] < 1.0))
-    # every string is slower than the next lighter one
+    # a heavier string is slower for every design on the whole (least-squares slope), but
+    # with the flexible string not at every 20 gr step: the string's waves (also with 16
+    # segments or 32 bars) make 13 % of the steps a little faster, by at most 1.4 ft/s
+    assert np.all(A.string_slope() > 0.3)
     dv = np.diff(A.speed, axis=3)
-    assert np.all(dv[np.isfinite(dv)] < 0)
+    assert np.mean(dv >= 0) == pytest.approx(0.134, abs=0.001)
+    assert np.nanmax(dv) == pytest.approx(1.42, abs=0.005)
 
 
 @pytest.mark.parametrize("point", [
-    (61.0, 0.25, "constant", 100.0),          # the fastest with the maps' string
+    (62.0, 0.25, "constant", 100.0),          # the fastest with the maps' string
     (72.0, 0.5, "circular-arc", 100.0),       # the paper's bow
     (48.0, 1.5, "constant", 300.0),           # corners
     (80.0, 0.25, "circular-arc", 40.0),
@@ -91,21 +122,23 @@ def test_file_against_direct_shots(A, point):
     assert shot.stored_energy == pytest.approx(curve.stored_energy, rel=5e-3)
 
 
-def test_the_refused_design_is_refused(data, A):
-    (e,) = data["errors"]
-    q = A.point(*e["limb"], A.index(string_gr=e["string_gr"])[3])
-    assert q == {"length_in": 80.0, "tip_width_in": 1.5, "tiller": "constant",
-                 "string_gr": 40.0}
-    (res,) = d.shoot_many([atlas.design(**q)], [atlas.arrow_mass()], record=False,
-                          errors="return")
-    assert isinstance(res, d.DynamicsError) and str(res) == e["error"]
-    assert "too light to separate cleanly" in e["error"]
+def test_no_design_is_refused(data, A):
+    """The straight string refused one design (its string goes slack and would strike the
+    arrow again); the flexible string follows that and shoots every design."""
+    assert data["errors"] == [] and data["run"]["designs_made"] == data["run"]["designs"]
+    q = {"length_in": 80.0, "tip_width_in": 1.5, "tiller": "constant", "string_gr": 40.0}
+    flex = d.shoot(atlas.design(**q), atlas.arrow_mass())
+    (straight,) = d.shoot_many([atlas.design(**q)], [atlas.arrow_mass()], record=False,
+                               errors="return", string_model="straight")
+    assert A.speed[A.index(**q)] == pytest.approx(flex.arrow_speed / u.FPS, abs=1e-3)
+    assert isinstance(straight, d.DynamicsError)
+    assert "too light to separate cleanly" in str(straight)
 
 
 def test_convergence(data):
     conv = data["convergence"]
     assert conv["n"] == [16, 32] and len(conv["points"]) == 12
-    assert conv["max_diff_pct"] == pytest.approx(0.36, abs=0.01)
+    assert conv["max_diff_pct"] == pytest.approx(0.41, abs=0.01)
     assert conv["max_diff_pct"] < 0.5
 
 
@@ -113,40 +146,40 @@ def test_convergence(data):
 
 def test_chapter_speed_findings(A):
     best = A.best(string_gr=100.0)
-    assert (best["length_in"], best["tip_width_in"], best["tiller"]) == (61.0, 0.25, "constant")
-    assert best["speed_fps"] == pytest.approx(188.2, abs=0.05)
-    assert best["strain"] == pytest.approx(0.0106, abs=5e-5)
+    assert (best["length_in"], best["tip_width_in"], best["tiller"]) == (62.0, 0.25, "constant")
+    assert best["speed_fps"] == pytest.approx(188.9, abs=0.05)
+    assert best["strain"] == pytest.approx(0.01045, abs=5e-5)
     m = A.index(string_gr=100.0)[3]
-    assert np.nanmin(A.speed[..., m]) == pytest.approx(153.1, abs=0.5)
+    assert np.nanmin(A.speed[..., m]) == pytest.approx(154.4, abs=0.5)
     gain = A.tiller_gain(100.0)
     assert np.all(gain > 0)                             # constant thickness faster everywhere
-    assert np.nanmin(gain) == pytest.approx(1.9, abs=0.05)
-    assert np.nanmax(gain) == pytest.approx(18.1, abs=0.05)
+    assert np.nanmin(gain) == pytest.approx(1.95, abs=0.05)
+    assert np.nanmax(gain) == pytest.approx(15.2, abs=0.05)
     opt = {(q["tip_width_in"], q["tiller"]): q["fastest_length_in"]
            for q in A.optimum_lengths(100.0)}
-    assert opt[(0.25, "circular-arc")] == 61.0 and opt[(1.5, "circular-arc")] == 54.0
-    assert opt[(0.25, "constant")] == 61.0 and opt[(1.5, "constant")] == 58.0
+    assert opt[(0.25, "circular-arc")] == 62.0 and opt[(1.5, "circular-arc")] == 55.0
+    assert opt[(0.25, "constant")] == 62.0 and opt[(1.5, "constant")] == 58.0
 
 
 def test_chapter_fair_comparison(A):
     i, j, k, m = A.index(72.0, 0.5, "circular-arc", 100.0)
     ref = A.limbs["strain"][i, j, k]
     assert ref == pytest.approx(0.0084, abs=5e-5)
-    assert A.speed[i, j, k, m] == pytest.approx(177.0, abs=0.05)
+    assert A.speed[i, j, k, m] == pytest.approx(178.2, abs=0.05)
     fair = A.best(string_gr=100.0, max_strain=ref)
     assert (fair["length_in"], fair["tip_width_in"], fair["tiller"]) == (76.0, 0.25,
                                                                           "constant")
-    assert fair["speed_fps"] == pytest.approx(182.0, abs=0.05)
+    assert fair["speed_fps"] == pytest.approx(183.0, abs=0.05)
     assert fair["strain"] <= ref
 
 
 def test_chapter_efficiency_and_string(A):
     best = A.best("efficiency", string_gr=100.0)
-    assert best["length_in"] == 49.0 and best["efficiency"] == pytest.approx(0.904, abs=5e-4)
+    assert best["length_in"] == 51.0 and best["efficiency"] == pytest.approx(0.896, abs=5e-4)
     slope = A.string_slope()
-    assert np.nanmean(slope) == pytest.approx(0.49, abs=0.005)
-    assert np.nanmin(slope) == pytest.approx(0.26, abs=0.005)
-    assert np.nanmax(slope) == pytest.approx(0.72, abs=0.005)
+    assert np.nanmean(slope) == pytest.approx(0.62, abs=0.005)
+    assert np.nanmin(slope) == pytest.approx(0.39, abs=0.005)
+    assert np.nanmax(slope) == pytest.approx(0.78, abs=0.005)
 
 
 def test_string_slope_and_crossover_helpers():
