@@ -70,12 +70,12 @@ def test_chapter_tables():
 
 
 def test_introduction_shot():
-    """The introduction's lossless KL shot with a 350 gr arrow (detailed model)."""
+    """The introduction's lossless KL shot with a 350 gr arrow (detailed model, flexible string)."""
     from bowlib.models import detailed
     shot = detailed.shoot(KL, arrow_mass=350 * u.GR)
-    assert round(shot.arrow_speed / u.FPS, 1) == 184.3
-    assert round(shot.efficiency, 3) == 0.776
+    assert round(shot.arrow_speed / u.FPS, 1) == 185.8
+    assert round(shot.efficiency, 3) == 0.788
     shares = [round(100 * v / shot.stored_energy, 1) for v in shot.energy_balance.values()]
-    assert shares == [77.6, 8.6, 9.1, 4.7, 0.0]
-    assert round(shot.arrow_energy / u.FTLB, 1) == 26.4
+    assert shares == [78.8, 7.1, 8.9, 5.1, 0.0]
+    assert round(shot.arrow_energy / u.FTLB, 1) == 26.8
     assert round(shot.stored_energy / u.FTLB, 1) == 34.0

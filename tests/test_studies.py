@@ -32,25 +32,25 @@ def test_lossless_10gpp(exp):
     det, sim = exp.detailed, exp.simple
     assert round(det.arrow_mass / u.GR, 1) == 355.0
     assert round(det.draw_weight / u.LBF, 2) == 35.50
-    assert round(det.arrow_speed / u.FPS, 1) == 183.5
-    assert round(exp.detailed_converged_fps, 1) == 183.8
+    assert round(det.arrow_speed / u.FPS, 1) == 184.9
+    assert round(exp.detailed_converged_fps, 1) == 185.2
     assert round(sim.arrow_mass / u.GR, 1) == 349.7
     assert round(sim.draw_weight / u.LBF, 2) == 34.97
     assert round(sim.arrow_speed / u.FPS, 1) == 182.6
-    assert round(det.efficiency, 3) == 0.780
+    assert round(det.efficiency, 3) == 0.792
     assert round(sim.efficiency, 3) == 0.765
     paper = experiment.PAPER_EXPERIMENT["lossless_10gpp_fps"]
     pct = [round(100 * (v / paper - 1), 2) for v in
            (det.arrow_speed / u.FPS, exp.detailed_converged_fps, sim.arrow_speed / u.FPS)]
-    assert pct == [-0.07, 0.12, -0.52]
+    assert pct == [0.71, 0.85, -0.52]
     # each model's arrow is 10 gr per lbf of its own draw weight
     assert det.arrow_mass / u.GR == pytest.approx(10 * det.draw_weight / u.LBF)
     assert sim.arrow_mass / u.GR == pytest.approx(10 * sim.draw_weight / u.LBF)
 
 
 @pytest.mark.parametrize("key, H, lostH, zeta, lostZ, eff, est", [
-    ("expert", 0.203, 0.199, 0.323, 0.282, 0.623, 0.201),
-    ("less_skilled", 0.334, 0.329, 0.548, 0.413, 0.521, 0.332),
+    ("expert", 0.216, 0.213, 0.349, 0.306, 0.623, 0.213),
+    ("less_skilled", 0.347, 0.341, 0.569, 0.432, 0.521, 0.342),
 ])
 def test_friction_fits(exp, key, H, lostH, zeta, lostZ, eff, est):
     fh, fz = exp.fits[key]["hysteresis"], exp.fits[key]["damping"]
@@ -74,11 +74,11 @@ def test_energy_at_exit(exp):
     shots = [exp.detailed] + [exp.fits[k][kind].shot for k in ("expert", "less_skilled")
                               for kind in ("hysteresis", "damping")]
     table = [[round(s.energy_balance[k] / s.stored_energy, 3) for k in keys] for s in shots]
-    assert table == [[0.780, 0.085, 0.088, 0.047, 0.0],
-                     [0.623, 0.068, 0.068, 0.041, 0.199],
-                     [0.623, 0.065, 0.029, 0.001, 0.282],
-                     [0.521, 0.057, 0.055, 0.037, 0.329],
-                     [0.521, 0.053, 0.013, 0.000, 0.413]]
+    assert table == [[0.792, 0.071, 0.088, 0.049, 0.0],
+                     [0.623, 0.055, 0.067, 0.043, 0.213],
+                     [0.623, 0.047, 0.022, 0.003, 0.306],
+                     [0.521, 0.045, 0.054, 0.039, 0.341],
+                     [0.521, 0.038, 0.008, 0.002, 0.432]]
     for s in shots:      # the balance closes
         assert sum(s.energy_balance.values()) == pytest.approx(s.stored_energy, rel=2e-3)
 
@@ -89,23 +89,23 @@ def test_chapter_tables(exp):
     assert list(t.index) == ["detailed, n = 16", "detailed, n → ∞", "simple"]
     assert list(t.columns) == ["arrow [gr]", "draw weight [lbf]", "speed [ft/s]",
                                "paper (Baugh 2011) [ft/s]", "vs paper [%]"]
-    assert list(t["speed [ft/s]"]) == [183.5, 183.8, 182.6]
+    assert list(t["speed [ft/s]"]) == [184.9, 185.2, 182.6]
     assert list(t["arrow [gr]"]) == [355.0, "", 349.7]
     assert list(t["paper (Baugh 2011) [ft/s]"]) == [183.6] * 3
-    assert list(t["vs paper [%]"]) == [-0.07, 0.12, -0.52]
+    assert list(t["vs paper [%]"]) == [0.71, 0.85, -0.52]
     f = experiment.friction_table(exp)
     assert list(f.index) == ["expert bowyer", "less skilled bowyers"]
     assert f.to_dict("list") == {"measured, paper (Baugh 2011) [ft/s]": [164.0, 150.0],
-                                 "hysteresis H [-]": [0.201, 0.331],
-                                 "damping ζ [-]": [0.323, 0.548],
-                                 "1 − (v/v₀)² [-]": [0.201, 0.332]}
+                                 "hysteresis H [-]": [0.216, 0.347],
+                                 "damping ζ [-]": [0.349, 0.569],
+                                 "1 − (v/v₀)² [-]": [0.213, 0.342]}
     e = experiment.energy_table(exp)
     assert list(e.columns) == ["arrow", "string", "limb KE", "potential", "friction"]
-    assert e.values.tolist() == [[0.780, 0.085, 0.088, 0.047, 0.0],
-                                 [0.623, 0.068, 0.071, 0.041, 0.197],
-                                 [0.623, 0.065, 0.029, 0.001, 0.282],
-                                 [0.521, 0.057, 0.059, 0.038, 0.324],
-                                 [0.521, 0.053, 0.013, 0.000, 0.413]]
+    assert e.values.tolist() == [[0.792, 0.071, 0.088, 0.049, 0.0],
+                                 [0.623, 0.055, 0.067, 0.043, 0.213],
+                                 [0.623, 0.047, 0.022, 0.003, 0.306],
+                                 [0.521, 0.045, 0.054, 0.039, 0.341],
+                                 [0.521, 0.038, 0.008, 0.002, 0.432]]
     assert list(e.index)[1:3] == [("expert bowyer", "hysteresis"), ("expert bowyer", "damping")]
 
 
@@ -177,11 +177,11 @@ def test_lengths_table(lengths):
     assert rounded(A, "stored_energy_simple40_ftlb", 1) == [38.3, 36.1, 34.2]
     assert rounded(A, "diff_energy_pct", 1) == [5.9, -1.3, -1.8]
     assert rounded(A, "diff_energy_simple40_pct", 1) == [6.7, 0.1, 0.2]
-    assert rounded(A, "speed_detailed_fps", 1) == [176.8, 177.9, 176.9]
+    assert rounded(A, "speed_detailed_fps", 1) == [178.1, 178.7, 177.2]
     assert rounded(A, "speed_simple_fps", 1) == [183.2, 182.4, 179.2]
-    assert rounded(A, "diff_speed_detailed_pct", 1) == [-1.0, -0.2, 0.8]
+    assert rounded(A, "diff_speed_detailed_pct", 1) == [-0.2, 0.2, 0.9]
     assert rounded(A, "diff_speed_simple_pct", 1) == [2.6, 2.3, 2.1]
-    assert rounded(A, "efficiency_detailed", 3) == [0.732, 0.791, 0.833]
+    assert rounded(A, "efficiency_detailed", 3) == [0.743, 0.798, 0.835]
     assert rounded(A, "efficiency_simple", 3) == [0.787, 0.838, 0.867]
     assert rounded(A, "speed_simple40_fps", 1) == [184.2, 184.5, 182.6]
     assert rounded(A, "diff_speed_simple40_pct", 1) == [3.2, 3.5, 4.0]
@@ -208,10 +208,10 @@ def test_lengths_table(lengths):
     assert list(energy[(e, "simple model at 40 lb")]) == [38.3, 36.1, 34.2]
     assert list(energy[(e, paper)]) == [35.9, 36.1, 34.1]
     v = "arrow speed [ft/s]"
-    assert list(speed[(v, "detailed")]) == [176.8, 177.9, 176.9]
+    assert list(speed[(v, "detailed")]) == [178.1, 178.7, 177.2]
     assert list(speed[(v, paper)]) == [178.5, 178.3, 175.6]
     assert list(speed[(v, "simple diff. [%]")]) == [2.6, 2.3, 2.1]
-    assert list(speed[("efficiency [-]", "detailed")]) == [0.732, 0.791, 0.833]
+    assert list(speed[("efficiency [-]", "detailed")]) == [0.743, 0.798, 0.835]
 
 
 def test_simple_thickness_is_exact(lengths):
@@ -229,9 +229,9 @@ def test_lengths_energy_check():
     c = design_studies.lengths_energy_check()
     assert round(c["brace_in"], 2) == 7.78
     assert round(c["speed_simple_fps"], 1) == 175.0
-    assert round(c["speed_detailed_fps"], 1) == 170.1
+    assert round(c["speed_detailed_fps"], 1) == 171.0
     assert round(c["string_gr"]) == 201
-    assert round(c["speed_detailed_string_fps"], 1) == 173.0
+    assert round(c["speed_detailed_string_fps"], 1) == 169.0
 
 
 # --- (b) widths ------------------------------------------------------------------------------
@@ -244,26 +244,26 @@ def hickory():
 @pytest.mark.parametrize("variant, table", [
     ("usda", {"thickness_in": (3, [0.555, 0.504, 0.468]),
               "diff_thickness_pct": (1, [10.3, 10.3, 12.5]),
-              "speed_detailed_fps": (1, [172.1, 167.9, 164.4]),
+              "speed_detailed_fps": (1, [168.2, 164.0, 160.5]),
               "speed_simple_fps": (1, [177.9, 174.4, 171.1]),
-              "diff_speed_detailed_pct": (1, [-4.9, -5.8, -6.8]),
+              "diff_speed_detailed_pct": (1, [-7.1, -8.0, -9.0]),
               "diff_speed_simple_pct": (1, [-1.7, -2.2, -3.0]),
               "relative_strain": (3, [1.0, 0.927, 0.874]),
               "relative_riser_strain": (3, [1.0, 0.909, 0.843]),
               "s_max": (2, [0.46, 0.51, 0.55])}),
     ("length", {"thickness_in": (3, [0.503, 0.457, 0.424]),
                 "diff_thickness_pct": (1, [0.0, 0.0, 2.0]),
-                "speed_detailed_fps": (1, [175.5, 172.0, 168.6]),
+                "speed_detailed_fps": (1, [171.8, 168.3, 164.9]),
                 "speed_simple_fps": (1, [179.9, 177.3, 174.6]),
-                "diff_speed_detailed_pct": (1, [-3.0, -3.6, -4.4]),
+                "diff_speed_detailed_pct": (1, [-5.1, -5.6, -6.5]),
                 "diff_speed_simple_pct": (1, [-0.6, -0.6, -1.0]),
                 "relative_strain": (3, [1.0, 0.926, 0.871]),
                 "relative_riser_strain": (3, [1.0, 0.909, 0.843])}),
     ("E", {"thickness_in": (3, [0.503, 0.457, 0.424]),
            "diff_thickness_pct": (1, [0.0, 0.0, 2.0]),
-           "speed_detailed_fps": (1, [175.2, 171.4, 167.8]),
+           "speed_detailed_fps": (1, [171.3, 167.4, 163.9]),
            "speed_simple_fps": (1, [180.1, 177.0, 174.0]),
-           "diff_speed_detailed_pct": (1, [-3.2, -3.9, -4.9]),
+           "diff_speed_detailed_pct": (1, [-5.4, -6.1, -7.1]),
            "diff_speed_simple_pct": (1, [-0.5, -0.7, -1.4]),
            "relative_strain": (3, [1.0, 0.927, 0.874]),
            "relative_riser_strain": (3, [1.0, 0.909, 0.843])}),
@@ -314,15 +314,15 @@ def test_tips_table():
     assert [(r["tip_width_in"], r["tiller"]) for r in C] == [
         (0.25, "circular-arc"), (0.25, "constant"), (0.5, "circular-arc"), (0.5, "constant"),
         (0.75, "circular-arc"), (0.75, "constant")]
-    assert rounded(C, "speed_detailed_fps", 1) == [181.9, 184.5, 176.8, 181.8, 172.3, 179.8]
+    assert rounded(C, "speed_detailed_fps", 1) == [183.1, 185.7, 178.1, 182.6, 173.7, 180.0]
     assert rounded(C, "speed_simple_fps", 1) == [186.2, 189.5, 183.2, 181.8, 180.5, 167.8]
     assert [r["paper_speed_fps"] for r in C] == [181.6, 184.3, 178.6, 173.6, 179.6, 164.3]
-    assert rounded(C, "diff_speed_detailed_pct", 1) == [0.1, 0.1, -1.0, 4.7, -4.1, 9.4]
+    assert rounded(C, "diff_speed_detailed_pct", 1) == [0.8, 0.8, -0.3, 5.2, -3.3, 9.6]
     assert rounded(C, "diff_speed_simple_pct", 1) == [2.5, 2.8, 2.6, 4.7, 0.5, 2.1]
     assert rounded(C, "thickness_in", 3) == [0.632, 0.608, 0.632, 0.591, 0.632, 0.578]
     assert rounded(C, "strain", 4) == [0.0088, 0.0089, 0.0084, 0.0091, 0.0081, 0.0095]
     assert rounded(C, "outer_mass_gr", 0) == [431, 518, 546, 732, 649, 940]
-    assert rounded(C, "limb_kinetic_detailed", 3) == [0.098, 0.086, 0.136, 0.111, 0.172, 0.132]
+    assert rounded(C, "limb_kinetic_detailed", 3) == [0.097, 0.090, 0.137, 0.119, 0.173, 0.143]
     assert rounded(C, "limb_kinetic_simple", 3) == [0.083, 0.079, 0.107, 0.162, 0.128, 0.243]
     assert rounded(C, "M2_gr", 0)[-1] == 883
     assert rounded(C, "L20_fraction", 2)[-1] == 0.92
@@ -330,10 +330,10 @@ def test_tips_table():
     speed, design = design_studies.tips_tables(C)
     assert list(speed.index) == [(r["tip_width_in"], r["tiller"]) for r in C]
     v = "arrow speed [ft/s]"
-    assert list(speed[(v, "detailed")]) == [181.9, 184.5, 176.8, 181.8, 172.3, 179.8]
+    assert list(speed[(v, "detailed")]) == [183.1, 185.7, 178.1, 182.6, 173.7, 180.0]
     assert list(speed[(v, design_studies.PAPER_LABEL)]) == [181.6, 184.3, 178.6, 173.6, 179.6,
                                                             164.3]
-    assert list(speed[(v, "detailed diff. [%]")]) == [0.1, 0.1, -1.0, 4.7, -4.1, 9.4]
+    assert list(speed[(v, "detailed diff. [%]")]) == [0.8, 0.8, -0.3, 5.2, -3.3, 9.6]
     assert list(design[("design", "outer third [gr]")]) == [431, 518, 546, 732, 649, 940]
     assert list(design[("limb KE at exit / stored [-]", "simple")]) == [0.083, 0.079, 0.107,
                                                                        0.162, 0.128, 0.243]
@@ -343,8 +343,8 @@ def test_tip_floor():
     rows = design_studies.tip_floor_sensitivity()
     assert [(r["tip_width_in"], r["fraction"], round(r["tip_thickness_in"], 3),
              round(r["speed_detailed_fps"], 2)) for r in rows] == [
-        (0.25, 0.1, 0.063, 181.87), (0.25, 0.25, 0.158, 181.87), (0.25, 0.4, 0.253, 181.86),
-        (0.75, 0.1, 0.063, 172.27), (0.75, 0.25, 0.158, 172.26), (0.75, 0.4, 0.253, 172.18)]
+        (0.25, 0.1, 0.063, 183.08), (0.25, 0.25, 0.158, 183.08), (0.25, 0.4, 0.253, 183.07),
+        (0.75, 0.1, 0.063, 173.66), (0.75, 0.25, 0.158, 173.65), (0.75, 0.4, 0.253, 173.58)]
 
 
 # --- (d) modern materials -----------------------------------------------------------------------
@@ -361,32 +361,32 @@ def test_composites_sourced():
 def test_modern_table():
     D = design_studies.study_modern()
     assert [r["variant"] for r in D] == [v for v, _ in design_studies.MODERN_VARIANTS] * 2
-    assert round(D[0]["wood_hysteresis"], 3) == 0.203
+    assert round(D[0]["wood_hysteresis"], 3) == 0.216
     assert rounded(D, "strain", 4) == [0.0085, 0.0083, 0.0087, 0.0080, 0.0088, 0.0069, 0.0085,
                                        0.0052, 0.0051, 0.0053, 0.0048, 0.0054, 0.0042, 0.0052]
     assert rounded(D, "stored_energy_ftlb", 1) == [46.1, 45.6, 46.5, 44.5, 43.1, 48.9, 46.1,
                                                    48.3, 47.8, 48.8, 46.7, 45.3, 51.3, 48.3]
     assert rounded(D, "limb_mass_gr", 0) == [2830, 2862, 2800, 2929, 2800, 4482, 2830,
                                              1480, 1496, 1464, 1531, 1464, 2343, 1480]
-    assert rounded(D, "speed_lossless_fps", 1) == [188.0, 187.8, 188.2, 187.1, 180.9, 175.4,
-                                                   189.6, 191.8, 190.9, 192.6, 188.8, 185.5,
-                                                   191.0, 193.8]
+    assert rounded(D, "speed_lossless_fps", 1) == [188.7, 188.4, 188.9, 187.7, 181.7, 176.5,
+                                                   188.8, 191.8, 191.0, 192.6, 188.9, 185.8,
+                                                   190.6, 193.3]
     simple_v = [round(r["speed_simple_fps"], 1) for r in D if not math.isnan(r["speed_simple_fps"])]
     assert simple_v == [191.9, 185.9]
     assert [r["variant"] for r in D if not math.isnan(r["speed_simple_fps"])] == ["no reflex"] * 2
-    assert rounded(D, "diff_lossless_pct", 1) == [-1.0, -1.2, -0.9, -1.5, -4.8, -7.7, -0.2,
-                                                  -0.2, -0.7, 0.2, -1.7, -3.5, -0.6, 0.8]
+    assert rounded(D, "diff_lossless_pct", 1) == [-0.7, -0.8, -0.6, -1.2, -4.4, -7.1, -0.6,
+                                                  -0.2, -0.6, 0.2, -1.7, -3.3, -0.8, 0.6]
     assert [r["reachable"] for r in D] == [False] * 9 + [True] + [False] * 3 + [True]
-    assert [round(r["hysteresis_needed"], 4) for r in D if r["reachable"]] == [0.0037, 0.0162]
+    assert [round(r["hysteresis_needed"], 4) for r in D if r["reachable"]] == [0.0038, 0.0109]
     assert all(math.isnan(r["hysteresis_needed"]) for r in D if not r["reachable"])
-    assert rounded(D, "energy_needed_ftlb", 1) == [46.9, 46.5, 47.3, 45.8, 47.5, 57.2, 46.1,
-                                                   48.4, 48.3, 48.5, 48.2, 48.4, 51.8, 47.4]
-    assert rounded(D, "speed_wood_friction_fps", 1) == [168.1, 167.9, 168.3, 167.3, 161.8, 156.8,
-                                                        169.6, 171.3, 170.5, 171.9, 168.6, 165.7,
-                                                        170.7, 173.0]
-    assert rounded(D, "speed_h1pct_fps", 1) == [187.1, 186.8, 187.3, 186.1, 180.0, 174.5, 188.7,
-                                                190.8, 190.0, 191.6, 187.9, 184.6, 190.1, 192.8]
-    assert round(D[5]["efficiency_lossless"], 2) == 0.64
+    assert rounded(D, "energy_needed_ftlb", 1) == [46.6, 46.2, 46.9, 45.5, 47.1, 56.5, 46.5,
+                                                   48.4, 48.3, 48.5, 48.2, 48.3, 52.0, 47.7]
+    assert rounded(D, "speed_wood_friction_fps", 1) == [167.3, 167.1, 167.5, 166.4, 161.2, 156.4,
+                                                        167.4, 169.8, 169.1, 170.5, 167.2, 164.5,
+                                                        168.8, 171.1]
+    assert rounded(D, "speed_h1pct_fps", 1) == [187.8, 187.5, 188.0, 186.8, 180.8, 175.6, 187.9,
+                                                190.9, 190.0, 191.6, 187.9, 184.9, 189.7, 192.3]
+    assert round(D[5]["efficiency_lossless"], 2) == 0.65
     design, lossless, friction = design_studies.modern_tables(D)
     assert list(lossless.index) == [(r["material"], r["variant"]) for r in D]
     v = "arrow speed [ft/s]"
@@ -398,9 +398,9 @@ def test_modern_table():
     assert list(design[("design", "limb [gr]")])[:2] == [2830, 2862]
     assert list(design[("design", "stored energy [ft-lb]")]) == rounded(D, "stored_energy_ftlb", 1)
     need = "to shoot the measured speed"
-    assert list(friction[(need, "H needed [-]")]) == ["none"] * 9 + ["0.0037"] + ["none"] * 3 \
-        + ["0.0162"]
-    assert list(friction[(v, "with H = 0.201")]) == rounded(D, "speed_wood_friction_fps", 1)
+    assert list(friction[(need, "H needed [-]")]) == ["none"] * 9 + ["0.0038"] + ["none"] * 3 \
+        + ["0.0109"]
+    assert list(friction[(v, "with H = 0.216")]) == rounded(D, "speed_wood_friction_fps", 1)
     assert list(friction[(v, "with H = 0.01")]) == rounded(D, "speed_h1pct_fps", 1)
     # each bow draws its weight and has the reflex asked for
     for r in D[:3]:
@@ -419,17 +419,17 @@ def test_modern_design_bad_input():
 # --- cached checks ------------------------------------------------------------------------------
 
 CACHED = {
-    "(a) 72 in = (c) 0.50 in tips, circ. arc": ([176.8, 177.4, 177.5], 177.6, 178.1, 183.2,
+    "(a) 72 in = (c) 0.50 in tips, circ. arc": ([178.1, 178.7, 178.9], 178.9, 178.1, 183.2,
                                                 176.4, 187.0, 178.5),
-    "(c) 0.75 in tips, circular arc": ([172.3, 172.8, 173.0], 173.1, 173.6, 180.5, 172.8, 185.5,
+    "(c) 0.75 in tips, circular arc": ([173.7, 174.3, 174.4], 174.5, 173.6, 180.5, 172.8, 185.5,
                                        179.6),
-    "(c) 0.75 in tips, constant thickness": ([179.8, 180.1, 180.1], 180.2, 179.6, 167.8, 167.8,
+    "(c) 0.75 in tips, constant thickness": ([180.0, 180.2, 180.3], 180.3, 179.6, 167.8, 167.8,
                                              178.0, 164.3),
-    "(c) 0.25 in tips, constant thickness": ([184.5, 184.9, 185.0], 185.0, 185.6, 189.5, 185.9,
+    "(c) 0.25 in tips, constant thickness": ([185.7, 186.1, 186.2], 186.3, 185.6, 189.5, 185.9,
                                              189.5, 184.3),
-    "(b) hickory 1.5 in, 72 in": ([172.1, 172.7, 172.8], 172.9, 168.2, 177.9, 171.7, 181.2,
+    "(b) hickory 1.5 in, 72 in": ([168.2, 168.8, 169.0], 169.1, 168.2, 177.9, 171.7, 181.2,
                                   181.0),
-    "(a) 54 in": ([176.9, 177.3, 177.5], 177.5, 177.3, 179.2, 176.6, 179.2, 175.6),
+    "(a) 54 in": ([177.2, 177.7, 177.8], 177.8, 177.3, 179.2, 176.6, 179.2, 175.6),
 }
 
 
@@ -466,10 +466,12 @@ def test_cached_checks_are_current():
     assert row["mass_spring_fps"] == pytest.approx(cached["mass_spring_fps"], rel=1e-9)
     assert row["simple_window_fps"] == pytest.approx(
         [cached["simple_window_fps"][0], cached["simple_window_fps"][2]], rel=1e-9)
+    # the studies shoot in one batch (shoot_many), the checks one by one (shoot): with the
+    # flexible string the two paths agree to ~2e-9, far below the 0.1 ft/s the chapter prints
     tips = design_studies.study_tips()
-    assert cached["speed_n_fps"][0] == pytest.approx(tips[2]["speed_detailed_fps"], rel=1e-9)
+    assert cached["speed_n_fps"][0] == pytest.approx(tips[2]["speed_detailed_fps"], rel=1e-7)
     assert data["designs"][2]["speed_n_fps"][0] == pytest.approx(tips[5]["speed_detailed_fps"],
-                                                                 rel=1e-9)
+                                                                 rel=1e-7)
 
 
 def test_checks_command_writes_file(tmp_path, monkeypatch):

@@ -17,7 +17,7 @@ def rows():
 
 
 def test_summary_table(rows):
-    assert len(rows) == 63
+    assert len(rows) == 65
     for r in rows:
         assert set(r) == {"section", "quantity", "published", "source", "bowlib", "unit",
                           "difference_pct", "how", "chapter"}
@@ -26,12 +26,12 @@ def test_summary_table(rows):
         if isinstance(r["published"], float) and r["published"]:
             assert r["difference_pct"] == pytest.approx(100 * (r["bowlib"] / r["published"] - 1))
     counts = summary_counts(rows)
-    assert counts["comparable"] == 59
+    assert counts["comparable"] == 61
     assert counts["within"] == 32
-    assert counts["further"] == 27
+    assert counts["further"] == 29
     assert counts["by_source"]["Marlow 1981"] == {"rows": 4, "comparable": 4, "within": 1}
-    assert counts["by_source"]["Kooi 1983"] == {"rows": 4, "comparable": 4, "within": 1}
-    assert sum(c["rows"] for c in counts["by_source"].values()) == 63
+    assert counts["by_source"]["Kooi 1983"] == {"rows": 6, "comparable": 6, "within": 1}
+    assert sum(c["rows"] for c in counts["by_source"].values()) == 65
 
 
 def test_sources_are_labelled(rows):
@@ -50,10 +50,18 @@ def test_sources_are_labelled(rows):
 def test_key_rows(rows):
     by = {(r["quantity"], r["how"]): r for r in rows}
     assert by[("Simple: arrow speed (385 gr)", "simple model")]["bowlib"] == pytest.approx(175.34, abs=0.01)
-    assert by[("Kooi: efficiency", "detailed model")]["bowlib"] == pytest.approx(0.801, abs=0.001)
-    assert by[("lossless KL at 10 gr/lb", "detailed model")]["bowlib"] == pytest.approx(183.47, abs=0.01)
+    # Kooi's rows: the flexible string (the default) and Kooi's own straight string
+    assert by[("Kooi: efficiency", "detailed model, flexible string")]["bowlib"] == \
+        pytest.approx(0.812, abs=0.001)
+    assert by[("Kooi: efficiency", "detailed model, straight string")]["bowlib"] == \
+        pytest.approx(0.801, abs=0.001)
+    assert by[("Kooi: arrow speed (385 gr)", "detailed model, flexible string")]["bowlib"] == \
+        pytest.approx(179.72, abs=0.01)
+    assert by[("Kooi: arrow speed (385 gr)", "detailed model, straight string")]["bowlib"] == \
+        pytest.approx(178.53, abs=0.01)
+    assert by[("lossless KL at 10 gr/lb", "detailed model")]["bowlib"] == pytest.approx(184.90, abs=0.01)
     assert by[("hysteresis H for 164 ft/s (expert)", "detailed model, fitted")]["bowlib"] == \
-        pytest.approx(0.203, abs=0.001)
+        pytest.approx(0.216, abs=0.001)
     assert by[("mass of both limbs", "sections")]["bowlib"] == pytest.approx(0.3612, abs=1e-4)
 
 
@@ -61,7 +69,7 @@ def test_table_as_data(rows):
     sections = list(dict.fromkeys(r["section"] for r in rows))
     assert len(sections) == 8
     tables = [summary_table(rows, s) for s in sections]
-    assert sum(len(t) for t in tables) == 63
+    assert sum(len(t) for t in tables) == 65
     kooi = summary_table(rows, "Comparison with Kooi")
     assert kooi.index.name == "quantity"
     assert list(kooi.columns) == ["unit", "published", "published by", "bowlib",

@@ -86,7 +86,14 @@ def summary() -> list[dict]:
              "arrow_speed_fps": "arrow speed (385 gr)", "efficiency": "efficiency"}
     for k in KOOI:
         rows.append(_row("Comparison with Kooi", f"Kooi: {names[k]}", KOOI[k], kooi[k], units[k],
-                         "detailed model", "detailed_model", "Kooi 1983"))
+                         "detailed model, flexible string", "detailed_model", "Kooi 1983"))
+    # Kooi's own model keeps the string straight: the dynamics again with that string (the
+    # statics, draw weight and stored energy, do not depend on the string model)
+    straight = detailed.shoot(kl, string_model="straight")
+    for k, v in (("arrow_speed_fps", straight.arrow_speed / u.FPS),
+                 ("efficiency", straight.efficiency)):
+        rows.append(_row("Comparison with Kooi", f"Kooi: {names[k]}", KOOI[k], v, units[k],
+                         "detailed model, straight string", "detailed_model", "Kooi 1983"))
     cmp = simple.kooi_comparison(kl)
     sim = cmp.shot
     simple_vals = {"draw_weight_lbf": sim.draw_weight / u.LBF,
