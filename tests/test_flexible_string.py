@@ -375,3 +375,67 @@ def test_slack_string_after_exit():
     assert m.shot.arrow_speed == pytest.approx(s.arrow_speed, rel=0.02)
     assert m.shot.exit_state["free_time"] > m.shot.exit_time
     assert abs(m.energy_error) < 2e-4
+
+
+# --- the string tied off the centre line ([limb] string_offset_in) ----------------------------
+
+OFFSETS = [0.3, -0.2]
+
+
+@pytest.mark.parametrize("e_in", OFFSETS)
+def test_string_offset_energy_balance_and_tie_point(e_in):
+    """Node 0 of the string is the tip moved e perpendicular to the last bar (the straight
+    model's and the statics' tie point) all along the shot, and the lossless balance closes
+    (measured 2.6e-5 at +0.3 in, 3.0e-5 at −0.2 in)."""
+    bow = KL.replace(limb=dict(string_offset=e_in * u.IN))
+    m = d.simulate(bow, **FLEX)
+    assert abs(m.energy_error) < 2e-4
+    total = sum(m.energy[k] for k in m.energy)
+    assert np.max(np.abs(total - m.shot.stored_energy)) < 2e-4 * m.shot.stored_energy
+    for i in (0, len(m.time) // 2, -1):
+        th = m.theta[i]
+        tip = m.limb(i)[-1]
+        tied = tip + e_in * u.IN * np.array([math.cos(th[-1]), -math.sin(th[-1])])
+        assert np.allclose(m.string_nodes[i, 0], tied, atol=1e-12)
+    # toward the belly the bow is weaker and slower, as in the straight model
+    base = d.shoot(KL, **FLEX).arrow_speed
+    assert (m.shot.arrow_speed < base) == (e_in > 0)
+
+
+@pytest.mark.parametrize("e_in", OFFSETS)
+def test_string_offset_massless_limit_is_the_straight_model(e_in):
+    """With an offset, a nearly massless flexible string (0.5 gr) still gives the straight
+    model's speed to < 1e-4 (measured 8e-6, 1.3e-5), lossless and with hysteresis (the same
+    friction law; measured 2.7e-5, 3.2e-5); a string of no mass is the straight model exactly."""
+    EA = fx.INEXT_EA_FACTOR * 270.3313971019964
+    for mat in ({}, {"hysteresis": 0.1}):
+        b = KL.replace(limb=dict(string_offset=e_in * u.IN), material=mat,
+                       string=dict(mass=0.5 * u.GR, EA=EA))
+        f = d.shoot(b, **FLEX).arrow_speed
+        s = d.shoot(b, string_model="straight", cfl=0.4).arrow_speed
+        assert abs(f / s - 1.0) < 1e-4
+    b0 = KL.replace(limb=dict(string_offset=e_in * u.IN), string=dict(mass=0.0))
+    assert d.shoot(b0, **FLEX).arrow_speed == d.shoot(b0, string_model="straight").arrow_speed
+
+
+@pytest.mark.parametrize("e_in", OFFSETS)
+def test_string_offset_statics_at_brace_and_release(e_in):
+    """The flexible model's string ends where bowlib.statics ties it: at brace the tie point
+    is at the brace height, and at release its straight string from the tie point to the
+    centre has the statics' full-draw length (the rest length stretched by the full-draw
+    tension)."""
+    bow = KL.replace(limb=dict(string_offset=e_in * u.IN), string=dict(EA=9000 * u.LBF))
+    p = d._problems([bow], [bow.arrow.mass], d.DEFAULT_N)[0]
+    b = fx._FBatch([p], fx.DEFAULT_SEGMENTS)
+    b._derived_flex()
+    th_b = np.asarray(p.curve.theta[0])[None]
+    _, _, _, _, x, y = fx._limb_kin(b, th_b)
+    sx, sy = p.curve.chain.string_point(p.curve.theta[0])
+    assert (float(x[0]), float(y[0])) == pytest.approx((sx, sy), abs=1e-12)
+    assert sx == pytest.approx(bow.brace, abs=1e-10)
+    th0, Z0 = fx._initial(b, [p])
+    X = fx._nodes(b, *fx._limb_kin(b, th0)[4:], Z0)[0]
+    seg = np.hypot(*np.diff(X, axis=0).T)
+    T_full = p.curve.tension[-1]
+    assert seg.sum() == pytest.approx(p.l0 * (1.0 + T_full / bow.string.EA), rel=1e-9)
+    assert np.allclose(seg, seg[0], rtol=1e-9)

@@ -1,8 +1,10 @@
 """The flexible string of the detailed model (``string_model="flexible"``).
 
 The limb is the detailed model's Hencky bar chain in bar angles (:mod:`bowlib.models.detailed`);
-here each half string is a chain of ``m`` segments between ``m + 1`` point masses: the limb tip
-(node 0, which carries half a segment's mass), ``m − 1`` free nodes in the plane, and the string
+here each half string is a chain of ``m`` segments between ``m + 1`` point masses: node 0, where
+the string is tied (the limb tip, or ``[limb] string_offset_in`` off it perpendicular to the last
+bar, as in the straight model and :mod:`bowlib.statics`; its half segment's mass is carried by the
+tip, as the straight model carries the string's), ``m − 1`` free nodes in the plane, and the string
 centre (node m), which moves on the line of aim and carries half a segment's mass and half of
 ``[string] centre_mass_gr``.  The string's mass is spread evenly over the nodes (a segment's mass
 split between its ends), so its shape is free: it sags, whips and carries transverse waves.
@@ -128,16 +130,21 @@ def _derived_flex(b: "_FBatch") -> None:
     b.inv_mu = 1.0 / b.mu
     b.comp = np.where(b.inext, 0.0, 1.0 / b.k_seg)      # compliance of a segment [m/N]
     b.any_inext = bool(np.any(b.inext))
+    b.any_offset = bool(np.any(b.e != 0.0))
 
 
 _FBatch._derived_flex = _derived_flex
 
 
 def _limb_kin(b: _FBatch, th: np.ndarray):
-    """Sines, cosines (times h) and the tip position."""
+    """Sines, cosines (times h) and the string's end (node 0): the tip, moved ``e``
+    (``[limb] string_offset_in``) perpendicular to the last bar toward the belly, as in the
+    straight model and :mod:`bowlib.statics`."""
     s, c = np.sin(th), np.cos(th)
     hs, hc = b.hcol * s, b.hcol * c
-    return s, c, hs, hc, hs.sum(axis=1), b.y0 + hc.sum(axis=1)
+    e = b.e
+    return (s, c, hs, hc, hs.sum(axis=-1) + e * c[..., -1],
+            b.y0 + hc.sum(axis=-1) - e * s[..., -1])
 
 
 def _nodes(b: _FBatch, tipx, tipy, Z: np.ndarray) -> np.ndarray:
@@ -242,10 +249,22 @@ def _damp(b: _FBatch, ev: "_Eval", w, VZ, dt, rho):
     R[:, :, 0] = -dt[:, None] * (Dm @ w[:, :, None])[:, :, 0]
     R[:, :, 1] = h1[:, None] * ev.K[:, 0]
     R[:, :, 2] = -h1[:, None] * ev.K[:, 1]
+    eo = b.e
+    cn, sn = ev.K[:, 0, -1], ev.K[:, 1, -1]
+    if b.any_offset:
+        R[:, -1, 1] -= eo * sn
+        R[:, -1, 2] -= eo * cn
     X = _solve_limb(ev.ML + dt[:, None, None] * Dm, R)
     KX = ev.K @ X
     W00, W01, W11 = h1 * KX[:, 0, 1], h1 * KX[:, 0, 2], -h1 * KX[:, 1, 2]
-    tx, ty = h1 * KX[:, 0, 0], -h1 * KX[:, 1, 0]          # the tip's velocity change
+    tx, ty = h1 * KX[:, 0, 0], -h1 * KX[:, 1, 0]          # node 0's velocity change
+    if b.any_offset:
+        Xl = X[:, -1]
+        W00 = W00 - eo * sn * Xl[:, 1]
+        W01 = W01 - eo * sn * Xl[:, 2]
+        W11 = W11 - eo * cn * Xl[:, 2]
+        tx = tx - eo * sn * Xl[:, 0]
+        ty = ty - eo * cn * Xl[:, 0]
     e = ev.e
     dg, off = _mobility(b, e, W00, W01, W11, ev.Mc)
     r = np.zeros((B, b.m))
@@ -296,6 +315,11 @@ def _rhs(b: _FBatch, th, Z, w, VZ, rho) -> _Eval:
     R[:, :, 0] = -mom - ((b.h2S * Zc[:, n:]) @ Y[:, :, 1:2])[:, :, 0]
     R[:, :, 1] = hh * c             # J^T: d(tip x)/dθ = h cos θ, d(tip y)/dθ = −h sin θ
     R[:, :, 2] = -hh * s
+    eo = b.e                                        # the string's offset at the tip [m]
+    cn, sn, wn = c[:, -1], s[:, -1], w[:, -1]
+    if b.any_offset:                                # J^T of node 0: the offset turns with θn
+        R[:, -1, 1] -= eo * sn
+        R[:, -1, 2] -= eo * cn
     X = _solve_limb(ML, R)
     a0, MJx, MJy = X[:, :, 0], X[:, :, 1], X[:, :, 2]
     KX = K @ X                                      # (B, 2, 3)
@@ -305,8 +329,21 @@ def _rhs(b: _FBatch, th, Z, w, VZ, rho) -> _Eval:
     W11 = -h1 * KX[:, 1, 2]
     afx = h1 * (KX[:, 0, 0] - KY[:, 1, 1])
     afy = -h1 * (KX[:, 1, 0] + KY[:, 0, 1])
-    Xn = _nodes(b, h1 * KY[:, 1, 2], b.y0 + h1 * KY[:, 0, 2], Z)
-    Vn = _nodes(b, h1 * KY[:, 0, 0], -h1 * KY[:, 1, 0], VZ)
+    px, py = h1 * KY[:, 1, 2], b.y0 + h1 * KY[:, 0, 2]
+    pvx, pvy = h1 * KY[:, 0, 0], -h1 * KY[:, 1, 0]
+    if b.any_offset:
+        # node 0 = tip + e·(cos θn, −sin θn): Jx += −e sin θn, Jy += −e cos θn on bar n, and
+        # its centripetal acceleration e·wn²·(−cos θn, sin θn)
+        Xl = X[:, -1]
+        W00 = W00 - eo * sn * Xl[:, 1]
+        W01 = W01 - eo * sn * Xl[:, 2]
+        W11 = W11 - eo * cn * Xl[:, 2]
+        afx = afx - eo * (sn * Xl[:, 0] + cn * wn * wn)
+        afy = afy - eo * (cn * Xl[:, 0] - sn * wn * wn)
+        px, py = px + eo * cn, py - eo * sn
+        pvx, pvy = pvx - eo * wn * sn, pvy - eo * wn * cn
+    Xn = _nodes(b, px, py, Z)
+    Vn = _nodes(b, pvx, pvy, VZ)
     sv = Xn[:, 1:] - Xn[:, :-1]
     sd = Vn[:, 1:] - Vn[:, :-1]
     l = np.sqrt((sv * sv).sum(axis=2))
