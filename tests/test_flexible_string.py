@@ -439,3 +439,17 @@ def test_string_offset_statics_at_brace_and_release(e_in):
     T_full = p.curve.tension[-1]
     assert seg.sum() == pytest.approx(p.l0 * (1.0 + T_full / bow.string.EA), rel=1e-9)
     assert np.allclose(seg, seg[0], rtol=1e-9)
+
+
+@pytest.mark.parametrize("extra", [{}, {"damping": 0.05}], ids=["hysteresis", "hyst+damping"])
+def test_lossy_massless_limit_is_the_straight_model(extra):
+    """The same rate-independent friction law (resting inside its dead band) in both string
+    models: a lossy KL shot (hysteresis 0.2) with a nearly massless string agrees to 1e-4 in
+    speed (measured 4.7e-5; with damping 3.4e-5) and to 1e-3 in the dissipated energy."""
+    b = KL.replace(material=dict(hysteresis=0.2, **extra),
+                   string=dict(mass=0.5 * u.GR, EA=fx.INEXT_EA_FACTOR * 270.3313971019964))
+    f = d.shoot(b, **FLEX)
+    s = d.shoot(b, string_model="straight", cfl=0.4)
+    assert abs(f.arrow_speed / s.arrow_speed - 1.0) < 1e-4
+    Df, Ds = f.energy_balance["dissipated"], s.energy_balance["dissipated"]
+    assert abs(Df / Ds - 1.0) < 1e-3
