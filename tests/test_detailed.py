@@ -24,10 +24,27 @@ from bowlib.sweep import sweep
 
 KL = bowlib.preset("kl")
 
+# This file is Kooi's detailed model, the straight string (the chapter "The detailed model").
+# Since issue 9 the default string is the flexible one (tests/test_flexible_string.py), so every
+# shot here names the straight string.
+STRAIGHT = dict(string_model="straight")
+
+
+def shoot(*a, **kw):
+    return d.shoot(*a, **{**STRAIGHT, **kw})
+
+
+def simulate(*a, **kw):
+    return d.simulate(*a, **{**STRAIGHT, **kw})
+
+
+def shoot_many(*a, **kw):
+    return d.shoot_many(*a, **{**STRAIGHT, **kw})
+
 
 @pytest.fixture(scope="module")
 def kl_motion():
-    return d.simulate(KL)
+    return simulate(KL)
 
 
 # --- construction: the statics are the foundation's ------------------------------------------
@@ -106,14 +123,14 @@ def test_energy_balance_closes_and_is_conserved(kl_motion):
     KL.replace(string=dict(mass=0.0, centre_mass=30 * u.GR), limb=dict(tip_mass=40 * u.GR)),
 ])
 def test_lossless_variants_conserve_energy(bow):
-    m = d.simulate(bow, record=False)
+    m = simulate(bow, record=False)
     assert abs(m.energy_error) < 1e-3
     assert m.shot.energy_balance["dissipated"] == 0.0
 
 
 def test_verlet_and_rk4_agree():
-    v = d.shoot(KL).arrow_speed
-    m4 = d.simulate(KL, method="rk4", record=False)
+    v = shoot(KL).arrow_speed
+    m4 = simulate(KL, method="rk4", record=False)
     assert abs(m4.energy_error) < 1e-5
     assert v == pytest.approx(m4.shot.arrow_speed, rel=3e-4)
 
@@ -126,24 +143,24 @@ def test_batch_equals_single():
             KL.replace(string=dict(EA=9000 * u.LBF)), KL.replace(material=dict(hysteresis=0.1)),
             KL.replace(material=dict(damping=0.05)), KL]
     masses = [None] * 5 + [500 * u.GR]
-    for b, m, s in zip(bows, masses, d.shoot_many(bows, masses)):
-        assert s.arrow_speed == pytest.approx(d.shoot(b, m).arrow_speed, rel=1e-11)
+    for b, m, s in zip(bows, masses, shoot_many(bows, masses)):
+        assert s.arrow_speed == pytest.approx(shoot(b, m).arrow_speed, rel=1e-11)
 
 
 def test_massless_limb_gives_everything_to_the_arrow():
     """Closed-form limit: with massless limbs and string all stored energy goes to the arrow."""
     light = KL.replace(material=dict(density=KL.material.density * 1e-3),
                        string=dict(mass=0.0))
-    assert d.shoot(light, n=8).efficiency > 0.99
+    assert shoot(light, n=8).efficiency > 0.99
 
 
 def test_hickman_one_third_of_the_string_moves_with_the_arrow():
     """Hickman: a heavier string slows the arrow about as much as a third of the extra mass on
     the arrow."""
     dm = 90 * u.GR
-    v_string = d.shoot(KL.replace(string=dict(mass=KL.string.mass + dm))).arrow_speed
-    v_arrow = d.shoot(KL, KL.arrow.mass + dm / 3).arrow_speed
-    v0 = d.shoot(KL).arrow_speed
+    v_string = shoot(KL.replace(string=dict(mass=KL.string.mass + dm))).arrow_speed
+    v_arrow = shoot(KL, KL.arrow.mass + dm / 3).arrow_speed
+    v0 = shoot(KL).arrow_speed
     assert (v0 - v_string) == pytest.approx(v0 - v_arrow, rel=0.25)
 
 
@@ -156,7 +173,7 @@ def test_efficiency_rises_with_arrow_mass():
 # --- physics options ---------------------------------------------------------------------------
 
 def test_hysteresis():
-    base = d.shoot(KL)
+    base = shoot(KL)
     for H in (0.05, 0.10):
         bow = KL.replace(material=dict(hysteresis=H))
         curve = draw_curve(bow)
@@ -166,13 +183,13 @@ def test_hysteresis():
         assert np.all(down <= curve.force + 1e-12)
         loss = 1 - np.trapezoid(down, curve.draw) / np.trapezoid(curve.force, curve.draw)
         assert loss == pytest.approx(H, abs=1e-12)
-        m = d.simulate(bow)
+        m = simulate(bow)
         assert m.shot.arrow_speed < base.arrow_speed
         assert abs(m.energy_error) < 1e-3
         assert 0.9 * H < m.shot.energy_balance["dissipated"] / m.shot.stored_energy < 1.1 * H
     # rate independent: RK4 and Verlet agree
     bow = KL.replace(material=dict(hysteresis=0.1))
-    assert d.shoot(bow).arrow_speed == pytest.approx(d.shoot(bow, method="rk4").arrow_speed,
+    assert shoot(bow).arrow_speed == pytest.approx(shoot(bow, method="rk4").arrow_speed,
                                                      rel=3e-4)
     assert d.hysteresis_factor(0.1) == pytest.approx(0.1 / 1.9)
 
@@ -189,8 +206,8 @@ def test_letdown_elastic_string_and_cli():
 
 def test_damping():
     bow = KL.replace(material=dict(damping=0.05))
-    m = d.simulate(bow)
-    assert m.shot.arrow_speed < d.shoot(KL).arrow_speed
+    m = simulate(bow)
+    assert m.shot.arrow_speed < shoot(KL).arrow_speed
     assert m.shot.energy_balance["dissipated"] > 0.02 * m.shot.stored_energy
     assert abs(m.energy_error) < 1e-3
     assert draw_curve(bow).draw_weight == draw_curve(KL).draw_weight
@@ -207,21 +224,21 @@ def test_damping():
     first = lam[np.argmin(np.abs(lam))]
     assert -first.real / abs(first) == pytest.approx(0.05, rel=1e-6)
     with pytest.raises(ValueError, match="rk4"):
-        d.shoot(bow, method="rk4")
+        shoot(bow, method="rk4")
 
 
 def test_string_elasticity_lowers_efficiency():
-    effs = [d.shoot(KL.replace(string=dict(EA=EA))).efficiency
+    effs = [shoot(KL.replace(string=dict(EA=EA))).efficiency
             for EA in (math.inf, 20000 * u.LBF, 10000 * u.LBF, 5000 * u.LBF)]
     assert np.all(np.diff(effs) < 0)
 
 
 def test_string_and_centre_and_tip_masses_lower_speed():
-    v0 = d.shoot(KL).arrow_speed
-    assert d.shoot(KL.replace(string=dict(mass=200 * u.GR))).arrow_speed < v0
-    assert d.shoot(KL.replace(string=dict(mass=0.0))).arrow_speed > v0
-    v_centre = d.shoot(KL.replace(string=dict(centre_mass=30 * u.GR))).arrow_speed
-    v_tip = d.shoot(KL.replace(limb=dict(tip_mass=30 * u.GR))).arrow_speed
+    v0 = shoot(KL).arrow_speed
+    assert shoot(KL.replace(string=dict(mass=200 * u.GR))).arrow_speed < v0
+    assert shoot(KL.replace(string=dict(mass=0.0))).arrow_speed > v0
+    v_centre = shoot(KL.replace(string=dict(centre_mass=30 * u.GR))).arrow_speed
+    v_tip = shoot(KL.replace(limb=dict(tip_mass=30 * u.GR))).arrow_speed
     assert v_centre < v_tip < v0
 
 
@@ -231,7 +248,7 @@ def test_set_and_reflex():
     reflex = draw_curve(KL.replace(limb=dict(set=-2 * u.IN)))
     assert follow.draw_weight < base.draw_weight < reflex.draw_weight
     assert follow.stored_energy < base.stored_energy < reflex.stored_energy
-    v = [d.shoot(KL.replace(limb=dict(set=s * u.IN))).arrow_speed for s in (2, 0, -2)]
+    v = [shoot(KL.replace(limb=dict(set=s * u.IN))).arrow_speed for s in (2, 0, -2)]
     assert v[0] < v[1] < v[2]
 
 
@@ -239,37 +256,37 @@ def test_set_and_reflex():
 
 def test_too_light_arrow_is_refused():
     with pytest.raises(d.DynamicsError, match=r"\[arrow\] mass_gr.*too light.*slack"):
-        d.shoot(KL, 60 * u.GR)
-    assert d.shoot(KL, 80 * u.GR).arrow_speed / u.FPS == pytest.approx(252.3, abs=0.05)
+        shoot(KL, 60 * u.GR)
+    assert shoot(KL, 80 * u.GR).arrow_speed / u.FPS == pytest.approx(252.3, abs=0.05)
     with pytest.raises(d.DynamicsError, match="too light"):
-        d.shoot(KL.replace(string=dict(EA=9000 * u.LBF)), 20 * u.GR)
+        shoot(KL.replace(string=dict(EA=9000 * u.LBF)), 20 * u.GR)
 
 
 def test_snap_through_is_refused():
     bow = KL.replace(limb=dict(set=-10 * u.IN), brace=1.5 * u.IN)
     with pytest.raises(d.DynamicsError, match=r"\[limb\] set_in.*snaps through"):
-        d.shoot(bow)
+        shoot(bow)
 
 
 def test_bad_parameters():
     for kw in ({"n": 1}, {"n": 2.5}, {"cfl": 2.5}, {"cfl": 0}, {"dt": -1.0},
                {"method": "euler"}):
         with pytest.raises(ValueError):
-            d.shoot(KL, **kw)
+            shoot(KL, **kw)
     with pytest.raises(BowFileError, match="mass_gr"):
-        d.shoot(KL, -1.0)
+        shoot(KL, -1.0)
     with pytest.raises(ValueError, match="stability limit"):
-        d.shoot(KL, dt=1e-3)          # far beyond the stability limit: a message, not a NaN
+        shoot(KL, dt=1e-3)          # far beyond the stability limit: a message, not a NaN
 
 
 def test_shoot_many_returns_errors():
-    out = d.shoot_many(KL, [40 * u.GR, 400 * u.GR], errors="return", record=False)
+    out = shoot_many(KL, [40 * u.GR, 400 * u.GR], errors="return", record=False)
     assert isinstance(out[0], d.DynamicsError)
     assert math.isfinite(out[1].arrow_speed)
     with pytest.raises(d.DynamicsError):
-        d.shoot_many(KL, [40 * u.GR])
+        shoot_many(KL, [40 * u.GR])
     with pytest.raises(ValueError):
-        d.shoot_many([KL, KL], [1.0])
+        shoot_many([KL, KL], [1.0])
 
 
 # --- sweep and CLI -----------------------------------------------------------------------------
@@ -279,24 +296,24 @@ def test_sweep_with_any_executor():
     arrows = [40 * u.GR, 385 * u.GR, 500 * u.GR]
     err = io.StringIO()
     with ThreadPoolExecutor(2) as ex, redirect_stderr(err):
-        r = sweep(designs, arrows, executor=ex, chunk=2)
+        r = sweep(designs, arrows, executor=ex, chunk=2, **STRAIGHT)
     assert set(r.errors) == {(0, 0), (1, 0)}
     assert np.isnan(r.arrow_speed[0, 0])
-    assert r.arrow_speed[0, 1] == pytest.approx(d.shoot(KL).arrow_speed, rel=1e-12)
+    assert r.arrow_speed[0, 1] == pytest.approx(shoot(KL).arrow_speed, rel=1e-12)
     assert r.arrow_speed[1, 2] == pytest.approx(
-        d.shoot(designs[1], 500 * u.GR).arrow_speed, rel=1e-12)
+        shoot(designs[1], 500 * u.GR).arrow_speed, rel=1e-12)
     assert "6/6 shots" in err.getvalue()
-    assert r.stored_energy[1] == pytest.approx(d.shoot(designs[1]).stored_energy, rel=1e-12)
+    assert r.stored_energy[1] == pytest.approx(shoot(designs[1]).stored_energy, rel=1e-12)
     assert r.draw_weight.shape == (2,)
     with pytest.raises(ValueError):
         sweep(designs, [], progress=False)
 
 
 def test_sweep_default_process_pool():
-    r = sweep([KL], [385 * u.GR, 450 * u.GR], progress=False)
+    r = sweep([KL], [385 * u.GR, 450 * u.GR], progress=False, **STRAIGHT)
     assert not r.errors
     assert r.efficiency.shape == (1, 2)
-    assert r.arrow_speed[0, 0] == pytest.approx(d.shoot(KL).arrow_speed, rel=1e-12)
+    assert r.arrow_speed[0, 0] == pytest.approx(shoot(KL).arrow_speed, rel=1e-12)
 
 
 def _cli(args):
@@ -307,15 +324,15 @@ def _cli(args):
 
 
 def test_cli_shoot():
-    code, out, _ = _cli(["shoot", "kl", "--json"])
+    code, out, _ = _cli(["shoot", "kl", "--string", "straight", "--json"])
     assert code == 0
     data = json.loads(out)
     assert data["model"] == "detailed"
     assert set(data["energy_balance"]) == set(ENERGY_KEYS)
     assert data["arrow_speed_fps"] == pytest.approx(178.53, abs=0.01)
-    code, out, _ = _cli(["shoot", "kl", "--arrow-gr", "300,400,500"])
+    code, out, _ = _cli(["shoot", "kl", "--string", "straight", "--arrow-gr", "300,400,500"])
     assert code == 0 and "K =" in out and "176.17" in out
-    code, _, err = _cli(["shoot", "kl", "--arrow-gr", "30"])
+    code, _, err = _cli(["shoot", "kl", "--string", "straight", "--arrow-gr", "30"])
     assert code == 2 and "[arrow] mass_gr" in err and "Traceback" not in err
 
 
@@ -405,14 +422,14 @@ def test_chapter_convergence():
 def test_chapter_independent_mass_spring():
     free = KL.replace(string=dict(mass=0.0))
     ms_free = mass_spring.mass_spring_shot(free, n=16, string_segments=1)
-    v_free = d.shoot(free, n=16).arrow_speed
+    v_free = shoot(free, n=16).arrow_speed
     assert round(ms_free.arrow_speed / u.FPS, 2) == 184.18
     assert round(v_free / u.FPS, 2) == 184.25
     assert round(100 * (ms_free.arrow_speed / v_free - 1), 2) == -0.04
     assert abs(ms_free.energy_error) < 1e-5
     ms_12 = mass_spring.mass_spring_shot(KL, n=16, string_segments=12)
     assert round(ms_12.arrow_speed / u.FPS, 2) == 179.60
-    assert round(100 * (ms_12.arrow_speed / d.shoot(KL).arrow_speed - 1), 2) == 0.60
+    assert round(100 * (ms_12.arrow_speed / shoot(KL).arrow_speed - 1), 2) == 0.60
 
 
 def test_chapter_options():

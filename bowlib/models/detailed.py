@@ -1200,7 +1200,8 @@ MATCH_KEYS = {
 
 
 def match_efficiency(bow: Bow, efficiency: float, key: str, lo: float, hi: float,
-                     n: int = DEFAULT_N, xtol: float | None = None) -> float:
+                     n: int = DEFAULT_N, xtol: float | None = None,
+                     string_model: str | None = None) -> float:
     """The value of one design parameter that makes the detailed model's efficiency equal to
     ``efficiency``, everything else as in ``bow`` (root of η(x) − target between ``lo`` and
     ``hi``, SI units).
@@ -1212,6 +1213,8 @@ def match_efficiency(bow: Bow, efficiency: float, key: str, lo: float, hi: float
         [kg], brace height [m] or arrow mass [kg].
     lo, hi : float
         A bracket of the root (SI).
+    string_model : {"flexible", "straight"}, optional
+        As for :func:`shoot` (default: the bow file's, else :data:`DEFAULT_STRING_MODEL`).
 
     Raises
     ------
@@ -1225,7 +1228,7 @@ def match_efficiency(bow: Bow, efficiency: float, key: str, lo: float, hi: float
 
     def gap(x):
         b = make(bow, x)
-        return shoot(b, b.arrow.mass, n=n).efficiency - efficiency
+        return shoot(b, b.arrow.mass, n=n, string_model=string_model).efficiency - efficiency
 
     g_lo, g_hi = gap(lo), gap(hi)
     if g_lo * g_hi > 0:

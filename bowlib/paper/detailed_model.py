@@ -19,6 +19,23 @@ from ..check.mass_spring import DAMPING_KINDS, limb_frequencies, mass_spring_man
 from ..models import detailed as d
 from ..statics import draw_curve, letdown_curve
 
+# This chapter is Kooi's detailed model: its string is straight from tip to centre.  Since issue 9
+# the detailed model's default string is the flexible one (the chapter "The flexible string",
+# :mod:`bowlib.paper.flexible_string`); every shot here names the straight string.
+STRING_MODEL = "straight"
+
+
+def _shoot(*args, **kw):
+    return d.shoot(*args, string_model=STRING_MODEL, **kw)
+
+
+def _simulate(*args, **kw):
+    return d.simulate(*args, string_model=STRING_MODEL, **kw)
+
+
+def _shoot_many(*args, **kw):
+    return d.shoot_many(*args, string_model=STRING_MODEL, **kw)
+
 __all__ = ["KOOI", "kooi_rows", "reconcile_kooi", "convergence_n", "convergence_dt",
            "option_effects", "arrow_sweep", "richardson", "string_mass_check",
            "string_mass_flexible", "damping_check", "plot_damping_force", "side_by_side_bows",
@@ -47,11 +64,11 @@ def kooi_rows(bow: Bow | None = None) -> dict[str, dict]:
     """The KL row: Kooi's numbers, the detailed model with the default n, and the model
     converged (Richardson extrapolation of n = 16 and 32, error O(n⁻²) before)."""
     bow = preset("kl") if bow is None else bow
-    s16 = d.shoot(bow, n=16)
-    s32 = d.shoot(bow, n=32)
+    s16 = _shoot(bow, n=16)
+    s32 = _shoot(bow, n=32)
     r16, r32 = _row(s16), _row(s32)
     conv = {k: richardson(r16[k], r32[k]) for k in r16}
-    return {"Kooi (1983)": dict(KOOI), f"detailed, n = {d.DEFAULT_N}": _row(d.shoot(bow)),
+    return {"Kooi (1983)": dict(KOOI), f"detailed, n = {d.DEFAULT_N}": _row(_shoot(bow)),
             "detailed, n → ∞": conv}
 
 
@@ -97,20 +114,23 @@ def reconcile_kooi(bow: Bow | None = None, n: int = d.DEFAULT_N) -> Reconciliati
     }
     cases = {}
     for name, b in variants.items():
-        s = d.shoot(b, n=n)
+        s = _shoot(b, n=n)
         cases[name] = (s.efficiency, s.arrow_speed / u.FPS, s.stored_energy / u.FTLB)
     target = KOOI["efficiency"]
-    m_s = d.match_efficiency(bow, target, "string_mass", 105 * u.GR, 400 * u.GR, n=n)
-    EA = d.match_efficiency(bow, target, "string_EA", 4000 * u.LBF, 40000 * u.LBF, n=n)
-    s_m = d.shoot(bow.replace(string=dict(mass=m_s)), n=n)
+    m_s = d.match_efficiency(bow, target, "string_mass", 105 * u.GR, 400 * u.GR, n=n,
+                             string_model=STRING_MODEL)
+    EA = d.match_efficiency(bow, target, "string_EA", 4000 * u.LBF, 40000 * u.LBF, n=n,
+                            string_model=STRING_MODEL)
+    s_m = _shoot(bow.replace(string=dict(mass=m_s)), n=n)
     cases[f"string {m_s / u.GR:.0f} gr, inextensible"] = (
         s_m.efficiency, s_m.arrow_speed / u.FPS, s_m.stored_energy / u.FTLB)
     b_el = bow.replace(string=dict(EA=EA))
-    s_el = d.shoot(b_el, n=n)
+    s_el = _shoot(b_el, n=n)
     cases[f"105 gr string, EA = {EA / u.LBF:.0f} lbf"] = (
         s_el.efficiency, s_el.arrow_speed / u.FPS, s_el.stored_energy / u.FTLB)
-    m_a = d.match_efficiency(bow, target, "arrow_mass", 250 * u.GR, 385 * u.GR, n=n)
-    s_a = d.shoot(bow, m_a, n=n)
+    m_a = d.match_efficiency(bow, target, "arrow_mass", 250 * u.GR, 385 * u.GR, n=n,
+                             string_model=STRING_MODEL)
+    s_a = _shoot(bow, m_a, n=n)
     cases[f"arrow {m_a / u.GR:.0f} gr"] = (s_a.efficiency, s_a.arrow_speed / u.FPS,
                                            s_a.stored_energy / u.FTLB)
     curve = draw_curve(b_el, n=n, points=3)
@@ -156,9 +176,9 @@ def convergence_n(bow: Bow | None = None, ns=(4, 8, 16, 32), fine: int = 64) -> 
     finest, so the time error is below 1e-6), against the Richardson extrapolation of
     ``ns[-1]`` and ``fine`` bars."""
     bow = preset("kl") if bow is None else bow
-    shots = [d.simulate(bow, n=n, method="rk4", cfl=1.0, record=False) for n in ns]
+    shots = [_simulate(bow, n=n, method="rk4", cfl=1.0, record=False) for n in ns]
     v = np.array([m.shot.arrow_speed for m in shots])
-    v_fine = d.simulate(bow, n=fine, method="rk4", cfl=2.0, record=False).shot.arrow_speed
+    v_fine = _simulate(bow, n=fine, method="rk4", cfl=2.0, record=False).shot.arrow_speed
     ref = richardson(v[-1], v_fine, ratio=fine / ns[-1])
     err = (v - ref) / ref
     return Convergence(values=np.array(ns, dtype=float), speed_fps=v / u.FPS,
@@ -172,9 +192,9 @@ def convergence_dt(bow: Bow | None = None, n: int = d.DEFAULT_N,
     """Arrow speed against the time step (dt = cfl/omega_max) at ``n`` bars, against an RK4
     run with cfl = 0.25 (its time error is below 1e-8)."""
     bow = preset("kl") if bow is None else bow
-    shots = [d.simulate(bow, n=n, cfl=c, method=method, record=False) for c in cfls]
+    shots = [_simulate(bow, n=n, cfl=c, method=method, record=False) for c in cfls]
     v = np.array([m.shot.arrow_speed for m in shots])
-    ref = d.shoot(bow, n=n, method="rk4", cfl=0.25).arrow_speed
+    ref = _shoot(bow, n=n, method="rk4", cfl=0.25).arrow_speed
     err = (v - ref) / ref
     return Convergence(values=np.array(cfls, dtype=float), speed_fps=v / u.FPS,
                        reference_fps=ref / u.FPS, error=err,
@@ -200,7 +220,7 @@ def option_effects(bow: Bow | None = None, n: int = d.DEFAULT_N) -> dict[str, di
     }
     out = {}
     for name, b in variants.items():
-        s = d.shoot(b, n=n)
+        s = _shoot(b, n=n)
         curve = draw_curve(b, n=n, points=d.CURVE_POINTS)
         down = letdown_curve(curve)
         loop = 1.0 - np.trapezoid(down, curve.draw) / np.trapezoid(curve.force, curve.draw)
@@ -217,7 +237,7 @@ def arrow_sweep(bow: Bow | None = None, grains=(150, 200, 300, 400, 500, 700, 10
     per arrow, K = 2A/v² − m [gr]."""
     bow = preset("kl") if bow is None else bow
     masses = [g * u.GR for g in grains]
-    shots = d.shoot_many(bow, masses, n=n, record=False)
+    shots = _shoot_many(bow, masses, n=n, record=False)
     return {"arrow_gr": np.array(grains, dtype=float),
             "speed_fps": np.array([s.arrow_speed for s in shots]) / u.FPS,
             "efficiency": np.array([s.efficiency for s in shots]),
@@ -288,7 +308,7 @@ def string_mass_check(bow: Bow | None = None, extra_gr: float = 100.0,
     dm = extra_gr * u.GR
     heavy = bow.replace(string=dict(mass=bow.string.mass + dm))
     k = len(ms)
-    shots = d.shoot_many([bow] * k + [heavy] * k + [bow] * (k + 1),
+    shots = _shoot_many([bow] * k + [heavy] * k + [bow] * (k + 1),
                          ms + ms + [m + dm / 3.0 for m in ms] + [None], n=n, record=False)
     base, strung, third, own = shots[:k], shots[k:2 * k], shots[2 * k:3 * k], shots[-1]
     v = np.array([s.arrow_speed for s in base])
@@ -355,7 +375,7 @@ def string_mass_flexible(bow: Bow | None = None, strings_gr=(55, 105, 155, 205),
     shape = (len(ms), len(strings_gr))
     flex = np.array([r.arrow_speed for r in mass_spring_many(bows, arrows, n=n,
                                                               string_segments=segments)])
-    straight = np.array([s.arrow_speed for s in d.shoot_many(bows, arrows, n=n, record=False)])
+    straight = np.array([s.arrow_speed for s in _shoot_many(bows, arrows, n=n, record=False)])
     x = np.asarray(strings_gr, dtype=float) / 100.0
     slope = lambda v: np.array([np.polyfit(x, np.log(row), 1)[0] for row in v])
     flex, straight = flex.reshape(shape) / u.FPS, straight.reshape(shape) / u.FPS
@@ -430,7 +450,7 @@ def damping_check(bow: Bow | None = None, zeta: float = 0.05, gpp=(5, 10, 15),
 
     def change(n, cfl, masses, b0=bow, b1=damped):
         j = len(masses)
-        sh = d.shoot_many([b0] * j + [b1] * j, masses + masses, n=n, cfl=cfl, record=False)
+        sh = _shoot_many([b0] * j + [b1] * j, masses + masses, n=n, cfl=cfl, record=False)
         return sh, np.array([sh[j + i].arrow_speed / sh[i].arrow_speed - 1 for i in range(j)])
 
     n0, cfl0 = d.DEFAULT_N, d.DEFAULT_CFL["verlet"]
@@ -480,7 +500,7 @@ def plot_damping_force(bow: Bow | None = None, arrow_mass: float = 5 * GPP_LBF *
     if ax is None:
         _, ax = plt.subplots()
     for z, label in ((0.0, "no damping"), (zeta, f"Kelvin–Voigt, ζ = {zeta:g}")):
-        m = d.simulate(bow.replace(material=dict(damping=z)), arrow_mass)
+        m = _simulate(bow.replace(material=dict(damping=z)), arrow_mass)
         ax.plot(1e3 * m.time, m.shot.arrow_force / u.LBF, label=label)
     ax.set_xlabel("time after release [ms]")
     ax.set_ylabel("force on the arrow [lbf]")
@@ -570,7 +590,7 @@ def side_by_side(bows: dict[str, Bow] | None = None, gpp=(8, 12),
         ms = [g * W / u.LBF * u.GR for g in gpp]
         # early_exit="keep": show the simple model's failure on wide tips instead of refusing it
         pair = ([simple.shoot(bow, m, params=p, samples=3, early_exit="keep") for m in ms],
-                d.shoot_many([bow] * len(ms), ms, n=n, record=False))
+                _shoot_many([bow] * len(ms), ms, n=n, record=False))
         col = lambda f: np.array([[f(s) for s in shots] for shots in pair])
         left = lambda s: (s.energy_balance["limb_kinetic"] + s.energy_balance["potential"]) \
             / s.stored_energy
