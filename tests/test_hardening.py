@@ -191,15 +191,22 @@ def test_the_heaviest_arrow_allowed_is_shot_in_bounded_time():
 
 # --- 5. wrong refusals -------------------------------------------------------------------------
 
-def test_hysteresis_with_an_elastic_string_shoots_heavy_arrows():
+@pytest.mark.parametrize("string_model", ["flexible", "straight"])
+def test_hysteresis_with_an_elastic_string_shoots_heavy_arrows(string_model):
     """The friction used to push the limb inside its dead band (feeding the limb's vibration on
-    the elastic string), which threw 385 and 2000 gr arrows off as 'too light'."""
+    the elastic string), which threw 385 and 2000 gr arrows off as 'too light'.  Both string
+    models share the friction law.  The balance at the default step: worst at 2000 gr, measured
+    1.06e-3 (flexible) and 6.4e-4 (straight); it is integration error, first order in the step
+    where the friction turns (at cfl 0.8 both close to 3e-5)."""
     bow = KL.replace(material=dict(hysteresis=0.4), string=dict(EA=9000 * u.LBF))
     speeds = []
     for m in (385.0, 800.0, 2000.0):
-        s = detailed.shoot(bow, m * u.GR)
+        s = detailed.shoot(bow, m * u.GR, string_model=string_model)
         balance = sum(s.energy_balance.values()) / s.stored_energy - 1.0
-        assert abs(balance) < 1e-3
+        assert abs(balance) < 1.2e-3
+        if m == 2000.0:
+            fine = detailed.shoot(bow, m * u.GR, string_model=string_model, cfl=0.8)
+            assert abs(sum(fine.energy_balance.values()) / fine.stored_energy - 1.0) < 1e-4
         assert 0.4 < s.energy_balance["dissipated"] / s.stored_energy < 0.45
         speeds.append(s.arrow_speed)
     assert speeds[0] > speeds[1] > speeds[2]

@@ -29,6 +29,9 @@ DESIGNS = [KL, KL.replace(brace=7 * u.IN), KL.replace(length=66 * u.IN)]
 LIGHT = 40 * u.GR                                   # too light for the KL bow: the string goes
 ARROWS = [LIGHT, 385 * u.GR, 500 * u.GR]            # slack before it straightens
 CHUNK = 2                                           # 9 shots -> 5 tasks
+# Kooi's straight string: it refuses the light arrow (the flexible string, the default since
+# issue 9, lets it leave the string early and shoots it)
+STRAIGHT = dict(string_model="straight")
 
 
 @pytest.fixture(scope="module")
@@ -68,13 +71,14 @@ def on_cluster(client):
     """The sweep on the cluster (its stderr and the tasks the scheduler ran)."""
     err = io.StringIO()
     with get_task_stream(client) as ts, redirect_stderr(err):
-        r = sweep(DESIGNS, ARROWS, executor=client.get_executor(), chunk=CHUNK)
+        r = sweep(DESIGNS, ARROWS, executor=client.get_executor(), chunk=CHUNK, **STRAIGHT)
     return r, err.getvalue(), ts.data
 
 
 @pytest.fixture(scope="module")
 def serial():
-    return sweep(DESIGNS, ARROWS, executor=SerialExecutor(), chunk=CHUNK, progress=False)
+    return sweep(DESIGNS, ARROWS, executor=SerialExecutor(), chunk=CHUNK, progress=False,
+                 **STRAIGHT)
 
 
 def test_the_cluster_ran_the_shots(on_cluster, client):
@@ -97,7 +101,8 @@ def test_bit_identical_to_the_serial_run(on_cluster, serial):
     # and both are the direct shots (a batch differs from one shot in the last bits only)
     for i, bow in enumerate(DESIGNS):
         for j, m in enumerate(ARROWS[1:], start=1):
-            assert r.arrow_speed[i, j] == pytest.approx(d.shoot(bow, m).arrow_speed, rel=1e-12)
+            assert r.arrow_speed[i, j] == pytest.approx(d.shoot(bow, m, **STRAIGHT).arrow_speed,
+                                                          rel=1e-12)
 
 
 def test_progress_is_shown(on_cluster):

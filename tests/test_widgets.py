@@ -25,13 +25,13 @@ def test_first_state_numbers():
     assert round(curve.draw_weight / u.LBF, 1) == 40.0
     assert round(curve.stored_energy / u.FTLB, 2) == 38.02
     assert round(100 * curve.full_draw_strain, 2) == 0.84
-    assert round(shot.arrow_speed / u.FPS, 1) == pytest.approx(176.8, abs=0.05)
-    assert round(shot.efficiency, 3) == pytest.approx(0.732, abs=0.0005)
+    assert round(shot.arrow_speed / u.FPS, 1) == pytest.approx(178.1, abs=0.05)
+    assert round(shot.efficiency, 3) == pytest.approx(0.743, abs=0.0005)
     n = explorer_numbers(ExplorerState())
     assert (n["riser_thickness_in"], n["draw_weight_lbf"], n["stored_energy_ftlb"],
             n["max_strain_pct"], n["arrow_gr"]) == (0.632, 40.0, 38.02, 0.84, 400)
-    assert n["speed_fps"] == pytest.approx(176.8, abs=0.05)
-    assert n["efficiency"] == pytest.approx(0.732, abs=0.0005)
+    assert n["speed_fps"] == pytest.approx(178.1, abs=0.05)
+    assert n["efficiency"] == pytest.approx(0.743, abs=0.0005)
 
 
 def test_thickness_target_and_constant_tiller():
@@ -57,7 +57,7 @@ def test_figure_fits_the_book_and_says_a_bad_design_in_words():
     # natural width at the inline dpi of 100: the book's ~700 px column, never shrunk
     assert fig.get_size_inches()[0] * 100 <= 700
     titles = " ".join([fig._suptitle.get_text()] + [ax.get_title() for ax in fig.axes])
-    assert "176.8 ft/s" in titles and "40.0 lbf" in titles and "0.632 in" in titles
+    assert "178.1 ft/s" in titles and "40.0 lbf" in titles and "0.632 in" in titles
 
 
 def test_state_is_frozen():
@@ -111,7 +111,7 @@ def test_widget_opens_with_the_first_state(comm):
     assert set(box.controls) == {f.name for f in dataclasses.fields(ExplorerState)}
     assert box.state() == ExplorerState()
     assert _png_size(box.image.value) == (int(100 * FIGSIZE[0]), int(100 * FIGSIZE[1]))
-    assert "176.8 ft/s" in box.summary.value and "40.0 lbf" in box.summary.value
+    assert "178.1 ft/s" in box.summary.value and "40.0 lbf" in box.summary.value
 
 
 def test_a_slider_released_in_the_browser_redraws(comm):
@@ -158,4 +158,4 @@ def test_a_design_that_cannot_be_made_says_why(comm, monkeypatch):
     assert "no bow" in box.summary.value and "length_in" in box.summary.value
     assert _png_size(box.image.value)[0] == int(100 * FIGSIZE[0])
     _front_end_sets(box.controls["length_in"], value=72.0)       # and back
-    assert "176.8 ft/s" in box.summary.value
+    assert "178.1 ft/s" in box.summary.value

@@ -961,13 +961,20 @@ def _flex_dt(p: _Problem, m: int, cfl: float | None, dt: float | None, method: s
             raise ValueError(f"dt: {dt:g} s is beyond the stability limit of verlet for this "
                              f"bow and string ({_CFL_LIMIT[method] / omega:.3g} s: the fastest "
                              f"mode has omega = {omega:.4g} rad/s)")
+        _check_steps(p, float(dt))
         return float(dt)
     limit = _CFL_LIMIT[method]
-    cfl = DEFAULT_CFL[method] if cfl is None else cfl
-    if not (math.isfinite(cfl) and 0 < cfl <= limit):
+    if cfl == "accurate":
+        cfl = DAMPED_CFL if p.beta > 0 else ACCURATE_CFL[method]
+    elif cfl is None:
+        cfl = DEFAULT_CFL[method]
+    if isinstance(cfl, bool) or not isinstance(cfl, (int, float)) or not (
+            math.isfinite(cfl) and 0 < cfl <= limit):
         raise ValueError(f"cfl: must be in (0, {limit}] (the stability limit of {method}), "
                          f"got {cfl!r}")
-    return min(cfl / omega, p.t_scale / 100.0)
+    step = min(cfl / omega, p.t_scale / 100.0)
+    _check_steps(p, step)
+    return step
 
 
 def _flex_result(p: _Problem, raw, dt: float, record: bool, m: int) -> Motion:
