@@ -19,7 +19,7 @@ Two kinds of comparison:
   writes for layered designs (and the hand-written test files), run by VirtualBow as they are
   (lengths rescaled to the working limb so that 0.9.1 computes the design the file means), beside
   bowlib's import of the same file; with the file's string, and with a light one (5 % of its mass)
-  since bowlib's detailed model has a straight string.
+  (the string's dynamics then drop out).
 """
 
 from __future__ import annotations
