@@ -406,9 +406,11 @@ def test_string_offset_energy_balance_and_tie_point(e_in):
 def test_string_offset_massless_limit_is_the_straight_model(e_in):
     """With an offset, a nearly massless flexible string (0.5 gr) still gives the straight
     model's speed to < 1e-4 (measured 8e-6, 1.3e-5), lossless and with hysteresis (the same
-    friction law; measured 2.7e-5, 3.2e-5); a string of no mass is the straight model exactly."""
+    friction law; measured 2.7e-5, 3.2e-5) and with Kelvin–Voigt damping (the offset in the
+    implicit damping step; measured 8.7e-6 at +0.3 in); a string of no mass is the straight
+    model exactly."""
     EA = fx.INEXT_EA_FACTOR * 270.3313971019964
-    for mat in ({}, {"hysteresis": 0.1}):
+    for mat in ({}, {"hysteresis": 0.1}, {"damping": 0.05}):
         b = KL.replace(limb=dict(string_offset=e_in * u.IN), material=mat,
                        string=dict(mass=0.5 * u.GR, EA=EA))
         f = d.shoot(b, **FLEX).arrow_speed
