@@ -397,6 +397,7 @@ def test_string_offset_energy_balance_and_tie_point(e_in):
         tip = m.limb(i)[-1]
         tied = tip + e_in * u.IN * np.array([math.cos(th[-1]), -math.sin(th[-1])])
         assert np.allclose(m.string_nodes[i, 0], tied, atol=1e-12)
+        assert np.allclose(m.shot.tip_position[i], tip, atol=1e-12)    # the limb's tip itself
     # toward the belly the bow is weaker and slower, as in the straight model
     base = d.shoot(KL, **FLEX).arrow_speed
     assert (m.shot.arrow_speed < base) == (e_in > 0)
