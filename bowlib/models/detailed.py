@@ -961,13 +961,20 @@ def _flex_dt(p: _Problem, m: int, cfl: float | None, dt: float | None, method: s
             raise ValueError(f"dt: {dt:g} s is beyond the stability limit of verlet for this "
                              f"bow and string ({_CFL_LIMIT[method] / omega:.3g} s: the fastest "
                              f"mode has omega = {omega:.4g} rad/s)")
+        _check_steps(p, float(dt))
         return float(dt)
     limit = _CFL_LIMIT[method]
-    cfl = DEFAULT_CFL[method] if cfl is None else cfl
-    if not (math.isfinite(cfl) and 0 < cfl <= limit):
+    if cfl == "accurate":
+        cfl = DAMPED_CFL if p.beta > 0 else ACCURATE_CFL[method]
+    elif cfl is None:
+        cfl = DEFAULT_CFL[method]
+    if isinstance(cfl, bool) or not isinstance(cfl, (int, float)) or not (
+            math.isfinite(cfl) and 0 < cfl <= limit):
         raise ValueError(f"cfl: must be in (0, {limit}] (the stability limit of {method}), "
                          f"got {cfl!r}")
-    return min(cfl / omega, p.t_scale / 100.0)
+    step = min(cfl / omega, p.t_scale / 100.0)
+    _check_steps(p, step)
+    return step
 
 
 def _flex_result(p: _Problem, raw, dt: float, record: bool, m: int) -> Motion:
@@ -1011,7 +1018,8 @@ def _flex_result(p: _Problem, raw, dt: float, record: bool, m: int) -> Motion:
                 stored_energy=A, arrow_speed=speed, exit_time=float(ex["t"]),
                 energy_balance=balance, time=time, arrow_position=xa,
                 arrow_velocity=va, arrow_force=F, string_tension=T[:, 0], static_force=static,
-                tip_position=nodes[:, 0],
+                tip_position=np.stack([p.h * np.sin(th).sum(axis=-1),
+                                       p.y0 + p.h * np.cos(th).sum(axis=-1)], axis=-1),
                 exit_state={"string_model": "flexible", "segments": m,
                             "separations": raw.separations, "recontacts": raw.recontacts,
                             "impact_loss": raw.impact_loss, "free_time": ex["free_t"],
@@ -1200,7 +1208,8 @@ MATCH_KEYS = {
 
 
 def match_efficiency(bow: Bow, efficiency: float, key: str, lo: float, hi: float,
-                     n: int = DEFAULT_N, xtol: float | None = None) -> float:
+                     n: int = DEFAULT_N, xtol: float | None = None,
+                     string_model: str | None = None) -> float:
     """The value of one design parameter that makes the detailed model's efficiency equal to
     ``efficiency``, everything else as in ``bow`` (root of η(x) − target between ``lo`` and
     ``hi``, SI units).
@@ -1212,6 +1221,8 @@ def match_efficiency(bow: Bow, efficiency: float, key: str, lo: float, hi: float
         [kg], brace height [m] or arrow mass [kg].
     lo, hi : float
         A bracket of the root (SI).
+    string_model : {"flexible", "straight"}, optional
+        As for :func:`shoot` (default: the bow file's, else :data:`DEFAULT_STRING_MODEL`).
 
     Raises
     ------
@@ -1225,7 +1236,7 @@ def match_efficiency(bow: Bow, efficiency: float, key: str, lo: float, hi: float
 
     def gap(x):
         b = make(bow, x)
-        return shoot(b, b.arrow.mass, n=n).efficiency - efficiency
+        return shoot(b, b.arrow.mass, n=n, string_model=string_model).efficiency - efficiency
 
     g_lo, g_hi = gap(lo), gap(hi)
     if g_lo * g_hi > 0:
