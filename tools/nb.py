@@ -57,8 +57,13 @@ def from_percent(text: str) -> nbformat.NotebookNode:
 def execute(nb: nbformat.NotebookNode, cwd: Path) -> nbformat.NotebookNode:
     NotebookClient(nb, timeout=1200, kernel_name="python3",
                    resources={"metadata": {"path": str(cwd)}}).execute()
+    # no widget state in the stored notebook: the static book shows the explorer's figures, and
+    # a live widget's output (tagged remove-output) is never part of it
+    nb.metadata.pop("widgets", None)
     for cell in nb.cells:
         cell.metadata.pop("execution", None)
+        if "remove-output" in cell.metadata.get("tags", []):
+            cell.outputs = []
     return nb
 
 
