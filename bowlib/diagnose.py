@@ -892,28 +892,31 @@ def diagnose(bow: Bow, rec: Recording, effects: Sequence[str] | None = None,
                   f"({_words_mismatch(loc_after, 5.0)})")
         return _mismatch_result(reason, bow, rec, data, f0, fit_before, candidates)
 
-    # 6. what explains the data about equally, and what would tell it apart
+    # 6. what explains the data about equally, and what would tell it apart: (rival, the
+    # effect of the final model it stands in for)
     ambiguous: tuple[str, ...] = ()
     distinguish = ""
     if verdict != "none":
-        close = [c.effect for c in singles[1:] if c.score - singles[0].score < TIE]
+        rivals: list[tuple[str, str]] = [(c.effect, verdict) for c in singles[1:]
+                                         if c.score - singles[0].score < TIE]
         if len(final_effects) == 2:
-            close += [c.effects[1] for c in pairs
-                      if c is not final and c.effects[0] == final_effects[0]
-                      and c.score - final.score < TIE]
+            rivals += [(c.effects[1], final_effects[1]) for c in pairs
+                       if c is not final and c.effects[0] == final_effects[0]
+                       and c.score - final.score < TIE]
         friction = [e for e in final_effects if e in FRICTION]
         if friction and not rec.has_letdown:
             other = [e for e in FRICTION if e != friction[0]][0]
-            if other in tried and other not in close and other not in final_effects:
-                close.append(other)
-        close = [c for c in dict.fromkeys(close) if c not in final_effects]
-        if close:
-            ambiguous = (verdict, *close)
-            lead = final_effects[-1] if len(final_effects) == 2 else verdict
-            distinguish = "; ".join(
-                DISTINGUISH.get(frozenset({e, other}), "a further channel")
-                for other in close
-                for e in ([friction[0]] if other in FRICTION and friction else [lead]))
+            if other in tried and other not in final_effects:
+                rivals.append((other, friction[0]))
+        seen_r: dict[str, str] = {}
+        for rival, against in rivals:
+            if rival not in final_effects and rival not in seen_r:
+                seen_r[rival] = against
+        if seen_r:
+            ambiguous = (verdict, *seen_r)
+            distinguish = "; ".join(dict.fromkeys(
+                DISTINGUISH.get(frozenset({against, rival}), "a further channel")
+                for rival, against in seen_r.items()))
     mismatch = _locate(fit_before, rec, data, bow)
     calibrated = _calibrated(bow, final)
     # the final model first, then every other model tried by score
