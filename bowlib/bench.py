@@ -49,19 +49,21 @@ def bench_statics() -> dict:
 
 
 def bench_diagnose() -> dict:
-    """One diagnosis of a blind-trial recording (five arrows x three shots, let-down; goal 60 s)."""
+    """One diagnosis of a blind-trial recording (five arrows x three shots; goal 30 s): every
+    default effect, the nuisances, the pairs of forward selection."""
     from .bow import loads
     from .check.trial import make_case
     from .diagnose import diagnose
     from .recording import from_dict
-    case = make_case(2, "hysteresis")
+    case = make_case(2, ("hysteresis",), "detailed", True)
     bow, rec = loads(case["bow_file"]), from_dict(case["recording"])
     t0 = time.perf_counter()
     d = diagnose(bow, rec)
     t = time.perf_counter() - t0
     return {"case": f"one diagnosis ({len(rec.force)} forces, {len(rec.speed)} speeds, "
                     f"let-down {'yes' if rec.has_letdown else 'no'})", "seconds": t,
-            "goal_seconds": 60.0, "result": f"verdict {d.verdict}"}
+            "goal_seconds": 30.0,
+            "result": f"verdict {d.verdict}, effects {'+'.join(d.effects) or 'none'}"}
 
 
 # --- lumped models ---------------------------------------------------------------------------------

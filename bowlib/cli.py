@@ -168,13 +168,18 @@ def cmd_diagnose(args: argparse.Namespace) -> None:
     if args.plot:
         import matplotlib
         matplotlib.use("Agg")
-        fig = plot_residuals(d, rec)
-        fig.savefig(args.plot, dpi=110)
+        if d.fit_before:
+            fig = plot_residuals(d, rec)
+            fig.savefig(args.plot, dpi=110)
     data = d.to_json()
+    cal = d.calibrated
     lines = [f"verdict: {d.verdict}" + (f" (about equally: {', '.join(d.ambiguous[1:])})"
                                         if d.ambiguous else ""),
-             f"calibrated E: {d.calibrated['E_psi']:.4g} psi "
-             f"({d.calibrated['E_factor']:.3f} x the file's)",
+             f"effects: {', '.join(d.effects) or 'none'}; explained: "
+             f"{'yes' if d.explained else 'no'}",
+             f"calibrated E: {cal['E_psi']:.4g} psi ({cal['E_factor']:.3f} x the file's)"
+             + (f"; brace {cal['brace_in']:.3f} in, limb density x "
+                f"{cal['limb_density_factor']:.3f}" if "brace_in" in cal else ""),
              "", d.explanation, "",
              f"{'candidate':18s} {'score (BIC)':>11s} {'better by':>9s}  parameters"]
     for c in data["candidates"]:

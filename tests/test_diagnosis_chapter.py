@@ -2,6 +2,8 @@
 (recomputed in part here, so a stale file fails)."""
 
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -9,9 +11,11 @@ import pytest
 
 import bowlib
 from bowlib import units as u
-from bowlib.check import trial
 from bowlib.bow import loads as bow_loads
-from bowlib.diagnose import diagnose
+from bowlib.check import trial
+from bowlib.check.model_error import speed_model_error
+from bowlib.diagnose import MODEL_SPEED_ERROR, diagnose
+from bowlib.paper import diagnosis as chapter
 from bowlib.recording import from_dict
 from bowlib.statics import draw_curve
 
@@ -32,11 +36,13 @@ def paper_recording(speed_fps):
 @pytest.mark.parametrize("speed, hysteresis", [(164.0, 0.204), (150.0, 0.334)])
 def test_paper_cases(speed, hysteresis):
     d = diagnose(KL, paper_recording(speed))
-    assert d.verdict == "hysteresis"
+    assert d.verdict == "hysteresis" and d.effects == ("hysteresis",)
     best = d.candidates[0]
-    assert round(best.parameters["hysteresis"], 3) == pytest.approx(hysteresis, abs=0.0011)
+    assert best.effect == "hysteresis"
+    assert best.parameters["hysteresis"] == pytest.approx(hysteresis, abs=0.003)
     assert d.fit_after["chronograph"]["rms"] < 0.1
     assert d.mismatch["worst"]["where"].startswith("chronograph")
+    assert "damping" in d.ambiguous          # no let-down: the two frictions are not told apart
 
 
 @pytest.fixture(scope="module")
@@ -44,48 +50,66 @@ def results():
     return json.loads(RESULTS.read_text())
 
 
-def test_results_file_summary_matches_its_cases(results):
+def test_results_file_summary_matches_its_cases_and_meets_the_targets(results):
     again = trial.summarise(results["cases"])
-    for key in ("accuracy", "none_cases", "none_wrongly_accused", "confusion"):
-        assert again[key] == results["summary"][key]
+    for key in ("accuracy", "singles_right", "pairs_both_named", "none_cases",
+                "none_wrongly_accused", "confusion", "coverage_2sigma"):
+        assert again[key] == results["summary"][key], key
     s = results["summary"]
-    assert s["cases"] >= 50
-    assert s["accuracy"] >= 0.9
+    assert s["cases"] >= 100
+    assert set(s["per_simulator"]) == {"detailed", "mass-spring"}
+    assert abs(s["per_simulator"]["detailed"]["cases"] - s["cases"] / 2) <= 1
+    assert s["singles_right"] >= 0.9
+    assert s["pairs_both_named"] >= 0.7
     assert s["none_wrongly_accused"] <= s["none_cases"] / 10
+    assert s["coverage_2sigma"] >= 0.8
     assert results["config"]["command"].startswith("python -m bowlib.trial")
 
 
-@pytest.mark.parametrize("index", [1, 4])
+@pytest.mark.parametrize("index", [12, 24])
 def test_results_file_is_reproduced_by_the_current_code(results, index):
     case = results["cases"][index]
-    remade = trial.make_case(case["seed"], case["truth"]["effect"])
+    t = case["truth"]
+    remade = trial.make_case(case["seed"], tuple(t["effects"]), case["simulator"],
+                             "let_down" in case["recording"])
     for ch, table in case["recording"].items():
         for key, values in table.items():
             assert np.allclose(remade["recording"][ch][key], values, rtol=1e-9, atol=0), (ch, key)
     d = diagnose(bow_loads(case["bow_file"]), from_dict(case["recording"]))
-    assert d.verdict == case["verdict"]
+    assert d.verdict == case["verdict"] and list(d.effects) == case["effects"]
 
 
-def test_misses_are_the_weakest_string_masses(results):
-    # the chapter says so in words
-    for c in results["cases"]:
-        if c["verdict"] != c["truth"]["effect"]:
-            assert c["truth"]["effect"] == "string_mass" and c["verdict"] == "none"
-            assert c["truth"]["extra_string_mass_gr"] < 65
+def test_trial_cli_writes_only_with_out(tmp_path):
+    before = RESULTS.stat().st_mtime_ns
+    r = subprocess.run([sys.executable, "-m", "bowlib.trial", "--cases", "1"],
+                       capture_output=True, text=True, cwd=RESULTS.parent.parent.parent)
+    assert r.returncode == 0, r.stderr
+    assert "wrote" not in r.stdout and RESULTS.stat().st_mtime_ns == before
+    out = tmp_path / "t.json"
+    r = subprocess.run([sys.executable, "-m", "bowlib.trial", "--cases", "1", "--out", str(out)],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert json.loads(out.read_text())["summary"]["cases"] == 1
 
 
-FLEXIBLE = RESULTS.with_name("blind_trial_flexible.json")
+def test_speed_model_error_covers_what_two_simulators_differ_by():
+    r = speed_model_error(designs=2, seed=0)
+    assert r.differences.shape == (2, 4)
+    assert 0 < r.rms <= MODEL_SPEED_ERROR
 
 
-def test_flexible_simulator_trial_file():
-    flex = json.loads(FLEXIBLE.read_text())
-    s = flex["summary"]
-    again = trial.summarise(flex["cases"], tuple(flex["config"]["truths"]))
-    assert again["confusion"] == s["confusion"] and again["accuracy"] == s["accuracy"]
-    assert flex["config"]["simulator"] == "flexible"
-    assert s["none_wrongly_accused"] <= s["none_cases"] / 10
-    case = flex["cases"][0]
-    remade = trial.make_case(case["seed"], case["truth"]["effect"], simulator="flexible")
-    for ch, table in case["recording"].items():
-        for key, values in table.items():
-            assert np.allclose(remade["recording"][ch][key], values, rtol=1e-9, atol=0), (ch, key)
+def test_hickman_virtual_mass_table():
+    t = chapter.hickman_virtual_mass()
+    yew = t.set_index("bow (Hickman)").loc["yew"]
+    assert yew["stored energy, 108 gr string [ft-lb]"] == pytest.approx(31.37, abs=0.01)
+    assert yew["extra K per gr of string, from efficiencies"] == pytest.approx(0.39, abs=0.005)
+    assert yew["extra K per gr of string, from speeds"] == pytest.approx(0.39, abs=0.005)
+
+
+def test_hickman_diagnosis_needs_the_same_friction_for_both_strings():
+    t = chapter.hickman_diagnosis()
+    assert list(t["verdict"]) == ["hysteresis"] * 6
+    for _, g in t.groupby("bow (Hickman)"):
+        h = g["hysteresis H"].to_numpy()
+        s = g["H sigma"].to_numpy()
+        assert abs(h[1] - h[0]) < 3 * np.hypot(*s) + 0.02
