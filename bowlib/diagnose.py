@@ -360,7 +360,14 @@ def _solve(sur: _Surrogate, effects: tuple[str, ...], data: _Data, starts: list,
             continue
         if best is None or r.cost < best.cost:
             best = r
-    J = best.jac
+    # the covariance from a central-difference Jacobian at the optimum (least_squares' own may
+    # be stale when it stops at its start)
+    p_opt = best.x
+    J = np.empty((best.fun.size, p_opt.size))
+    for i in range(p_opt.size):
+        h = np.zeros_like(p_opt)
+        h[i] = 1e-5
+        J[:, i] = (resid(p_opt + h) - resid(p_opt - h)) / 2e-5
     cov = np.linalg.pinv(J.T @ J)
     sig = np.sqrt(np.clip(np.diag(cov), 0.0, None))
     f, xs, nu = split(best.x)
@@ -751,6 +758,9 @@ def diagnose(bow: Bow, rec: Recording, effects: Sequence[str] | None = None,
         fit_before = _channel_fit(before, rec, data)
     if reason:
         return _mismatch_result(reason, bow, rec, data, f0, fit_before)
+    if pred0 is None:
+        raise BowFileError("the bow file cannot be simulated with the calibrated modulus "
+                           f"({f0:.3g} times the file's)")
     rms_before = _rms(fit_before)
     correction = pred0.t - pred0.coarse if len(fine_levels) > 1 else None
 
