@@ -12,7 +12,7 @@ optional let-down curve, chronograph speeds) through the detailed model:
    E scales every static force by ``f`` and every arrow speed by ``√f`` exactly, so it is fitted
    jointly with every model at no cost), and the *nuisances* of :data:`NUISANCES` — the brace
    height (a bowyer knows it to about ±1/16 in) and the limb's density (±3 %) — marginalised
-   with Gaussian priors of those widths through their (linear) effect on every prediction.
+   with Gaussian priors (1σ half of those ranges) through their linear effect on every prediction.
    They are reported in ``calibrated`` and never taken for physics.
 3. **Locate** the mismatch of the baseline (E calibrated on the force-draw curve): per channel
    (force-draw near brace, middle, near full draw; let-down; chronograph, light to heavy arrows),
@@ -82,9 +82,10 @@ MODEL_FORCE_ERROR = 0.002  # relative model error of a static force (0.2 %)
 # Relative model error of an arrow's mean speed: the rms difference between two independent
 # simulators of the same bow (the detailed model with its default, straight string, Richardson-
 # extrapolated as here, against the mass-spring solver with a flexible 12-segment string, 24
-# bars), over the blind trial's designs and arrows of 7-16 gr/lb, rounded up:
-# `python -m bowlib.check.model_error` (0.71 % rms, 1.9 % at most, on 12 designs x 4 arrows).
-MODEL_SPEED_ERROR = 0.01
+# bars), over the blind trial's family of designs and arrows of 7-16 gr/lb, rounded up:
+# `python -m bowlib.check.model_error` measured 0.59 % rms (mean -0.19 %, 2.3 % at most) on 12
+# designs x 4 arrows.  Re-run it when the detailed model's defaults change.
+MODEL_SPEED_ERROR = 0.006
 CURVE_N = 48               # bars per limb for the static curves
 
 
@@ -185,12 +186,14 @@ class Nuisance:
 
 
 NUISANCES: dict[str, Nuisance] = {
+    # a bowyer's "±1/16 in" and "±3 %" are read as the range the value is known within, about
+    # two standard deviations: the priors' 1σ are half of them
     "brace_in": Nuisance(
-        "brace_in", 1.0 / 16.0, "in",
+        "brace_in", 1.0 / 32.0, "in",
         lambda bow, x: bow.replace(brace=bow.brace + float(x) * u.IN),
         "brace height (measured to about ±1/16 in)"),
     "limb_density": Nuisance(
-        "limb_density", 0.03, "",
+        "limb_density", 0.015, "",
         lambda bow, x: bow.replace(material=dict(density=bow.material.density * (1 + float(x)))),
         "limb density, relative (limb mass known to about ±3 %)"),
 }
