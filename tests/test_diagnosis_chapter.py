@@ -106,10 +106,14 @@ def test_hickman_virtual_mass_table():
     assert yew["extra K per gr of string, from speeds"] == pytest.approx(0.39, abs=0.005)
 
 
-def test_hickman_diagnosis_needs_the_same_friction_for_both_strings():
+def test_hickman_diagnosis_the_string_check():
+    # the chapter's words: yew and lemonwood need the same friction with both strings, the maple
+    # needs more with the heavy one
     t = chapter.hickman_diagnosis()
     assert list(t["verdict"]) == ["hysteresis"] * 6
-    for _, g in t.groupby("bow (Hickman)"):
-        h = g["hysteresis H"].to_numpy()
-        s = g["H sigma"].to_numpy()
-        assert abs(h[1] - h[0]) < 3 * np.hypot(*s) + 0.02
+    z = {}
+    for name, g in t.groupby("bow (Hickman)"):
+        h, s = g["hysteresis H"].to_numpy(), g["H sigma"].to_numpy()
+        assert 0.005 < s.min() and s.max() < 0.05
+        z[name] = (h[1] - h[0]) / np.hypot(*s)
+    assert abs(z["yew"]) < 1.5 and abs(z["lemonwood"]) < 1.5 and z["maple"] > 1.5
