@@ -871,11 +871,13 @@ def diagnose(bow: Bow, rec: Recording, effects: Sequence[str] | None = None,
                 verdict = top.effects[0]
             else:
                 pb = from_best[0] if from_best else top
+                g2 = best.score - pb.score
+                how = (f"improves BIC by only {g2:.1f}" if g2 > 0 else
+                       f"does not improve BIC (by {g2:.1f})")
                 pair_note = (f"No second effect is needed: the best pair tried "
-                             f"({pb.effect.replace('+', ' + ')}) improves BIC by only "
-                             f"{best.score - pb.score:.1f} over {best.effect} alone (needs "
-                             f"{DECISIVE:g}), so the single effect is kept; it explains the data "
-                             f"about as well.")
+                             f"({pb.effect.replace('+', ' + ')}) {how} over {best.effect} alone "
+                             f"(a pair needs {DECISIVE:g}), so the single effect is kept; it "
+                             f"explains the data about as well.")
 
     # 5. the final model, re-computed at the fine levels, and its goodness of fit
     if final is not baseline:
@@ -989,8 +991,21 @@ def _explain(verdict, final, baseline, best_single, loc, ambiguous, distinguish,
         txt = ", ".join(f"the {ch.replace('_', '-')} {final.rms_after[ch]:.2f} {unit[ch]} rms "
                         f"({gof[ch]['rms_sigma']:.1f} sigma, chi2 {gof[ch]['chi2']:.0f} for "
                         f"{gof[ch]['dof']} points, p = {gof[ch]['p']:.1g})" for ch in bad)
+        worst = []
+        for ch in bad:
+            res = np.array(final.fit[ch]["residuals"])
+            i = int(np.argmax(np.abs(res)))
+            if ch == "chronograph":
+                at = f"{rec.arrow_mass[i] / u.GR:.0f} gr"
+            else:
+                at = f"{(rec.draw if ch == 'force_draw' else rec.letdown_draw)[i] / u.IN:g} in"
+            worst.append(f"the largest {ch.replace('_', '-')} residual is {res[i]:+.2f} "
+                         f"{unit[ch]} at {at}")
+        regions = _words_mismatch(loc_after, 3.0)
+        where = "; ".join(worst) + ("" if regions.startswith("the model fits") else
+                                    f"; by region: {regions}")
         remains = (f" Not explained: after the fit residuals remain in {txt}; where: "
-                   f"{_words_mismatch(loc_after, 3.0)}. The recording has physics (or an "
+                   f"{where}. The recording has physics (or an "
                    f"error) that none of the candidates captures; do not read the fitted "
                    f"value as a measurement.")
     if verdict == "none":
