@@ -79,12 +79,16 @@ MISMATCH_Z = 5.0           # rms residual of a channel (in σ) after the final m
 E_RANGE = (1 / 1.6, 1.6)   # the modulus factor a calibration may find; beyond it the recorded
                            # forces belong to another bow (or the file's dimensions are far off)
 MODEL_FORCE_ERROR = 0.002  # relative model error of a static force (0.2 %)
-# Relative model error of an arrow's mean speed: the rms difference between two independent
-# simulators of the same bow (the detailed model with its default, straight string, Richardson-
-# extrapolated as here, against the mass-spring solver with a flexible 12-segment string, 24
-# bars), over the blind trial's family of designs and arrows of 7-16 gr/lb, rounded up:
-# `python -m bowlib.check.model_error` measured 0.59 % rms (mean -0.19 %, 2.3 % at most) on 12
-# designs x 4 arrows.  Re-run it when the detailed model's defaults change.
+# Relative model error of an arrow's mean speed: what two independent flexible-string simulators
+# of the same bow differ by.  `python -m bowlib.check.model_error` (the detailed model with its
+# default flexible string, Richardson-extrapolated as here, against the mass-spring solver, 24
+# bars, 12 string segments; the blind trial's family of designs, arrows of 7-16 gr/lb) measures
+# 0.13 % rms (mean -0.12 %, 0.32 % at most) on 12 designs x 4 arrows; VirtualBow 0.9.1, an
+# outside finite-element simulator, differs from the default detailed model by 0.29 % (median)
+# and 0.82 % (worst) over 30 shots of 10 random designs (tests/test_flexible_string.py).  The
+# error is set to cover the outside simulator, not only our own two: 0.6 %.  (With the straight
+# string the two simulators differed by 0.59 % rms, 2.3 % at most.)  Re-run the measurement
+# when the detailed model's defaults change.
 MODEL_SPEED_ERROR = 0.006
 CURVE_N = 48               # bars per limb for the static curves
 

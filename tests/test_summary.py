@@ -97,7 +97,11 @@ def test_landing_page_names_the_cached_files_and_their_commands():
     text = " ".join(text.replace("\\\n", " ").split())      # shell line continuations
     design = json.loads((BOOK / "data" / "design_checks.json").read_text())
     assert design["command"] in text
-    for name in ("blind_trial.json", "blind_trial_flexible.json"):
-        cmd = json.loads((BOOK / "data" / name).read_text())["config"]["command"]
-        assert f"{cmd} --out book/data/{name}" in text
+    trial = json.loads((BOOK / "data" / "blind_trial.json").read_text())["config"]["command"]
+    assert f"{trial} --out book/data/blind_trial.json" in text
+    atlas = json.loads((BOOK / "data" / "atlas.json").read_text())["command"]
+    assert atlas.removeprefix("nice ") in text
+    # every file in book/data/ is named on the landing page
+    for path in (BOOK / "data").glob("*.json"):
+        assert f"book/data/{path.name}" in text, path.name
     assert "shared/" not in text
