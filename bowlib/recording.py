@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from . import units as u
-from .bow import MAX_ARROW_MASS, _nonfinite, decode_text
+from .bow import MAX_ARROW_MASS, _nonfinite, _short, decode_text
 
 __all__ = ["Recording", "RecordingError", "load", "loads", "dumps", "dump", "from_csv",
            "channel_from_csv"]
@@ -129,16 +129,6 @@ class Recording:
     @property
     def has_letdown(self) -> bool:
         return self.letdown_draw is not None
-
-
-def _short(value: Any, limit: int = 60) -> str:
-    if isinstance(value, float) and not math.isfinite(value):
-        return _nonfinite(value)
-    try:
-        text = repr(value)
-    except (RecursionError, ValueError):
-        text = f"<{type(value).__name__}>"
-    return text if len(text) <= limit else text[:limit] + " ..."
 
 
 def _array(values: Any, where: str, cap: int = MAX_CURVE_POINTS) -> np.ndarray:

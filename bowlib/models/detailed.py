@@ -890,16 +890,24 @@ _CFL_LIMIT = {"verlet": 2.0, "rk4": 2.8}      # stability limits of omega*dt
 def _dt(p: _Problem, cfl: float | None, dt: float | None, method: str) -> float:
     if method not in METHODS:
         raise ValueError(f"method: one of {', '.join(METHODS)}, got {method!r}")
+    return _step(p, p.omega_max, cfl, dt, method, "chain")
+
+
+def _step(p: _Problem, omega: float, cfl: float | str | None, dt: float | None, method: str,
+          what: str) -> float:
+    """The time step [s]: ``dt`` as given (checked against the stability limit of ``method``
+    for the fastest mode ``omega``), or ``cfl / omega`` (``cfl`` None: the default, "accurate":
+    the accurate one), at most a hundredth of the shot's rough duration."""
+    limit = _CFL_LIMIT[method]
     if dt is not None:
         if not (math.isfinite(dt) and dt > 0):
             raise ValueError(f"dt: must be positive, got {dt!r}")
-        if dt * p.omega_max > _CFL_LIMIT[method]:
+        if dt * omega > limit:
             raise ValueError(f"dt: {dt:g} s is beyond the stability limit of {method} for this "
-                             f"chain ({_CFL_LIMIT[method] / p.omega_max:.3g} s: its fastest mode "
-                             f"has omega = {p.omega_max:.4g} rad/s)")
+                             f"{what} ({limit / omega:.3g} s: its fastest mode has omega = "
+                             f"{omega:.4g} rad/s)")
         _check_steps(p, float(dt))
         return float(dt)
-    limit = _CFL_LIMIT[method]
     if cfl == "accurate":
         cfl = DAMPED_CFL if (method == "verlet" and p.beta > 0) else ACCURATE_CFL[method]
     elif cfl is None:
@@ -909,7 +917,7 @@ def _dt(p: _Problem, cfl: float | None, dt: float | None, method: str) -> float:
         raise ValueError(f"cfl: must be in (0, {limit}] (the stability limit of {method}), "
                          f"got {cfl!r}")
     # stability of the fastest mode, and at least ~100 steps over the shot
-    step = min(cfl / p.omega_max, p.t_scale / 100.0)
+    step = min(cfl / omega, p.t_scale / 100.0)
     _check_steps(p, step)
     return step
 
@@ -954,27 +962,7 @@ def _flex_dt(p: _Problem, m: int, cfl: float | None, dt: float | None, method: s
         raise ValueError(f"method: the flexible string is integrated with 'verlet' only, got "
                          f"{method!r}")
     omega = max(limb_omega(p, m), string_omega(p, m))
-    if dt is not None:
-        if not (math.isfinite(dt) and dt > 0):
-            raise ValueError(f"dt: must be positive, got {dt!r}")
-        if dt * omega > _CFL_LIMIT[method]:
-            raise ValueError(f"dt: {dt:g} s is beyond the stability limit of verlet for this "
-                             f"bow and string ({_CFL_LIMIT[method] / omega:.3g} s: the fastest "
-                             f"mode has omega = {omega:.4g} rad/s)")
-        _check_steps(p, float(dt))
-        return float(dt)
-    limit = _CFL_LIMIT[method]
-    if cfl == "accurate":
-        cfl = DAMPED_CFL if p.beta > 0 else ACCURATE_CFL[method]
-    elif cfl is None:
-        cfl = DEFAULT_CFL[method]
-    if isinstance(cfl, bool) or not isinstance(cfl, (int, float)) or not (
-            math.isfinite(cfl) and 0 < cfl <= limit):
-        raise ValueError(f"cfl: must be in (0, {limit}] (the stability limit of {method}), "
-                         f"got {cfl!r}")
-    step = min(cfl / omega, p.t_scale / 100.0)
-    _check_steps(p, step)
-    return step
+    return _step(p, omega, cfl, dt, method, "bow and string")
 
 
 def _flex_result(p: _Problem, raw, dt: float, record: bool, m: int) -> Motion:
