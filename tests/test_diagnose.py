@@ -256,8 +256,10 @@ def test_arrow_the_bow_cannot_shoot_is_a_clear_error():
     light = from_dict({"force_draw": {"draw_in": list(rec.draw / u.IN),
                                       "force_lbf": list(rec.force / u.LBF)},
                        "chronograph": {"arrow_gr": [40, 350], "speed_fps": [300, 170]}})
+    # Kooi's straight string cannot shoot it (the flexible string follows the arrow and can)
+    straight = KL.replace(string=dict(model="straight"))
     with pytest.raises(RecordingError, match=r"chronograph.arrow_gr: the bow cannot shoot 40 gr"):
-        diagnose(KL, light)
+        diagnose(straight, light)
 
 
 def test_predictions_follow_the_detailed_models_defaults(monkeypatch):
