@@ -328,8 +328,9 @@ def test_no_numpy_warnings_and_no_nan_in_messages(tmp_path, capsys):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         rc, out, err = run(capsys, "diagnose", "kl", r)
-    line = one_error_line(err)
-    assert rc == 2 and "nan" not in line.lower()
+    # a recording of zero forces does not belong to the bow: a mismatch, said in words
+    assert rc == 0 and "verdict: mismatch" in out
+    assert "nan" not in (out + err).lower() and "Warning" not in err
 
 
 def test_one_refused_arrow_does_not_fail_the_list(capsys):
